@@ -1,0 +1,32 @@
+# Ombrage: `make demo` and `make test` set everything up themselves (see README.md).
+VENV := .venv
+LTS := .venv-lts
+PY := $(VENV)/bin/python
+
+.PHONY: demo test test-fast bench setup clean
+
+setup: $(VENV)/.installed $(LTS)/.installed
+
+$(VENV)/.installed: requirements/lock-py313.txt pyproject.toml tools/make-venv
+	tools/make-venv $(VENV) 3.13 requirements/lock-py313.txt
+
+$(LTS)/.installed: requirements/lock-py311-lts.txt pyproject.toml tools/make-venv
+	tools/make-venv $(LTS) 3.11 requirements/lock-py311-lts.txt
+
+demo: $(VENV)/.installed
+	$(VENV)/bin/ombrage render scenes/demo.toml --out out/demo
+
+# bpy 5.3 (Python 3.13) runs everything; the bpy 4.5 LTS venv (Python 3.11, numpy 1.26) reruns
+# the pure tests so the pipeline keeps working inside Blender 4.5's Python.
+test: $(VENV)/.installed $(LTS)/.installed
+	$(PY) -m pytest -q
+	$(LTS)/bin/python -m pytest -q -m "not bpy" -p no:cacheprovider
+
+test-fast: $(VENV)/.installed
+	$(PY) -m pytest -q -m "not bpy"
+
+bench: $(VENV)/.installed
+	$(PY) benchmarks/raster.py
+
+clean:
+	rm -rf out dist $(VENV) $(LTS)

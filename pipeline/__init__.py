@@ -1,0 +1,1 @@
+"""Everything that is not Blender UI. Pure modules here never import bpy; `pipeline.blender` does."""

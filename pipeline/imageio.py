@@ -1,0 +1,42 @@
+"""Image files through OpenImageIO: EXR scene-linear float RGBA (premultiplied, as Blender writes
+it) and PNG 8-bit with the sRGB transfer of Blender's 'Standard' view (straight alpha)."""
+
+from pathlib import Path
+
+import numpy as np
+
+
+def srgb_encode(linear):
+    """The sRGB transfer function (IEC 61966-2-1), clamped to [0, 1] as the 'Standard' view."""
+    x = np.clip(linear, 0.0, 1.0)
+    return np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(x, 1 / 2.4) - 0.055)
+
+
+def _write(path, pixels, fmt):
+    import OpenImageIO as oiio
+
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    buf = oiio.ImageBuf(np.ascontiguousarray(pixels))
+    if not buf.write(str(path), fmt):
+        raise OSError(f"{path}: cannot write image: {buf.geterror()}")
+
+
+def write_exr(path, rgba):
+    _write(path, rgba.astype(np.float32), "float")
+
+
+def write_png(path, rgba):
+    alpha = rgba[..., 3:4]
+    straight = np.divide(rgba[..., :3], alpha, out=np.zeros_like(rgba[..., :3]), where=alpha > 0)
+    encoded = np.concatenate([srgb_encode(straight), np.clip(alpha, 0, 1)], -1)
+    _write(path, np.rint(encoded * 255).astype(np.uint8), "uint8")
+
+
+def read_image(path):
+    """(H, W, C) float32 pixels of an image file, row 0 at the top."""
+    import OpenImageIO as oiio
+
+    buf = oiio.ImageBuf(str(path))
+    if buf.has_error:
+        raise OSError(f"{path}: cannot read image: {buf.geterror()}")
+    return buf.get_pixels(oiio.FLOAT)

@@ -1,0 +1,1 @@
+"""Meshes for the scene model: primitive builders and OBJ / PLY readers."""

@@ -1,0 +1,119 @@
+"""The course's illumination models (§4–§5): the one definition of every formula.
+
+Every formula takes an operations back-end `o` first (`pipeline.ops.NumpyOps` evaluates it on
+arrays; the node back-end emits the same expression as shader / geometry nodes), so the NumPy
+renderer and the Blender node groups are built from this single text.
+
+Symbols follow the course: p_a, p_d, p_s ambient / diffuse / specular reflection coefficients (RGB),
+n the shininess, I_a the ambient intensity, I_l a light's intensity (RGB = colour × intensity),
+N the unit normal, L the unit vector towards the light, V the unit vector towards the viewer.
+"""
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Terms:
+    """Which terms of I = emission + ambient + Σ_l (diffuse + specular) are switched on."""
+
+    emission: bool = True
+    ambient: bool = True
+    diffuse: bool = True
+    specular: bool = True
+
+
+# The course's five models are presets of the term switches (§5.1–§5.6); every one adds emission.
+MODEL_TERMS = {
+    "ambient": Terms(ambient=True, diffuse=False, specular=False),
+    "diffuse": Terms(ambient=False, diffuse=True, specular=False),
+    "ambient_diffuse": Terms(ambient=True, diffuse=True, specular=False),
+    "phong": Terms(),
+    "blinn_phong": Terms(),
+}
+SPECULAR_LAWS = ("phong", "blinn_phong")
+
+
+def ambient(o, p_a, I_a):
+    """§5.1 ambient reflection: p_a·I_a, per RGB channel."""
+    return o.vmul(p_a, I_a)
+
+
+def lambert(o, N, L):
+    """§5.2 Lambert's cosine law: max(0, N·L)."""
+    return o.maximum(o.dot(N, L), 0.0)
+
+
+def phong_specular(o, N, L, V, n):
+    """§5.5 Phong: max(0, R·V)^n with R = 2(N·L)N − L, and 0 where N·L ≤ 0."""
+    n_dot_l = o.dot(N, L)
+    R = o.vsub(o.scale(N, o.mul(n_dot_l, 2.0)), L)
+    return o.mul(o.power(o.maximum(o.dot(R, V), 0.0), n), o.greater(n_dot_l, 0.0))
+
+
+def blinn_phong_specular(o, N, L, V, n):
+    """§5.6 Blinn-Phong: max(0, N·H)^n with H = (L+V)/|L+V|, and 0 where N·L ≤ 0."""
+    H = o.normalize(o.vadd(L, V))
+    return o.mul(o.power(o.maximum(o.dot(N, H), 0.0), n), o.greater(o.dot(N, L), 0.0))
+
+
+SPECULAR = {"phong": phong_specular, "blinn_phong": blinn_phong_specular}
+
+
+def attenuation(o, d, k_c, k_l, k_q):
+    """§5.7 distance attenuation: F = min(1, 1/(k_c + k_l·d + k_q·d²))."""
+    return o.minimum(o.div(1.0, o.add(o.add(k_c, o.mul(k_l, d)), o.mul(k_q, o.mul(d, d)))), 1.0)
+
+
+def spot(o, L, D, half_angle, p):
+    """§5.7 spot cone: S = max(0, −L·D)^p inside the cone's half-angle, 0 outside."""
+    cos_axis = o.mul(o.dot(L, D), -1.0)
+    inside = o.greater(cos_axis, o.cos(half_angle))
+    return o.mul(o.power(o.maximum(cos_axis, 0.0), p), inside)
+
+
+def light_intensity(o, light):
+    """I_l: the light's colour times its intensity, per RGB channel."""
+    return o.scale(light.color, light.intensity)
+
+
+def incidence(o, light, P):
+    """(L, F·S) at points P for a point, spot or sun light (§5.7; suns are unattenuated)."""
+    if light.type == "sun":
+        return o.normalize(o.scale(light.direction, -1.0)), 1.0
+    to_light = o.vsub(light.position, P)
+    L = o.normalize(to_light)
+    factor = attenuation(o, o.length(to_light), *light.attenuation)
+    if light.type == "spot":
+        D = o.normalize(light.direction)
+        factor = o.mul(factor, spot(o, L, D, light.spot_angle, light.spot_exponent))
+    return L, factor
+
+
+def illumination(o, terms, law, material, I_a, lights, P, N, V):
+    """§5.4–§5.7: I = e + p_a·I_a + Σ_l F_l·S_l·(p_d·I_l·max(0, N·L) + p_s·I_l·spec), ambient once."""
+    I = material.emission if terms.emission else (0.0, 0.0, 0.0)
+    if terms.ambient:
+        I = o.vadd(I, ambient(o, material.ambient, I_a))
+    if not (terms.diffuse or terms.specular):
+        return I
+    for light in lights:
+        L, factor = incidence(o, light, P)
+        I_l = light_intensity(o, light)
+        lit = (0.0, 0.0, 0.0)
+        if terms.diffuse:
+            lit = o.vadd(lit, o.scale(o.vmul(material.diffuse, I_l), lambert(o, N, L)))
+        if terms.specular:
+            spec = SPECULAR[law](o, N, L, V, material.shininess)
+            lit = o.vadd(lit, o.scale(o.vmul(material.specular, I_l), spec))
+        I = o.vadd(I, o.scale(lit, factor))
+    return I
+
+
+def transparency(o, t, front, behind):
+    """§5.8 transparency: I = t·I(P) + (1−t)·I(behind)."""
+    return o.vadd(o.scale(front, t), o.scale(behind, o.sub(1.0, t)))
+
+
+def halo_density(o, light):
+    """§5.9 halo: radiance per unit chord length, strength·I_l/(2R); a ray gains density × chord."""
+    return o.scale(light_intensity(o, light), o.div(light.halo.strength, o.mul(light.halo.radius, 2.0)))

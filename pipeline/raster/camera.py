@@ -1,0 +1,58 @@
+"""Blender's camera conventions: world -> clip space, and the view ray through each pixel.
+
+Clip coordinates are (x, y, d, w): x/w and y/w in [−1, 1] span the image, d is the depth along the
+camera's −Z and w the perspective divisor (w = d for perspective, 1 for orthographic).
+"""
+
+import numpy as np
+
+
+def frustum(camera, width, height):
+    """(sx, sy, cx, cy): half-extents of the image at unit depth (or in units, orthographic) and
+    the centre offset from the shift; the field of view spans the larger side (sensor fit Auto)."""
+    larger = max(width, height)
+    s = np.tan(camera.fov / 2) if camera.projection == "perspective" else camera.ortho_scale / 2
+    return s * width / larger, s * height / larger, 2 * s * camera.shift[0], 2 * s * camera.shift[1]
+
+
+def to_camera(camera, points):
+    world_to_camera = np.linalg.inv(camera.matrix)
+    return points @ world_to_camera[:3, :3].T + world_to_camera[:3, 3]
+
+
+def to_clip(camera, width, height, points):
+    """(N, 4) clip coordinates of world points."""
+    sx, sy, cx, cy = frustum(camera, width, height)
+    v = to_camera(camera, points)
+    d = -v[:, 2]
+    w = d if camera.projection == "perspective" else np.ones_like(d)
+    return np.stack([(v[:, 0] - cx * w) / sx, (v[:, 1] - cy * w) / sy, d, w], axis=1)
+
+
+def view_vectors(camera, points):
+    """V: unit vectors from world points towards the viewer."""
+    if camera.projection == "orthographic":
+        z = camera.matrix[:3, 2]
+        return np.broadcast_to(z / np.linalg.norm(z), np.shape(points)).copy()
+    v = camera.position - points
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def pixel_rays(camera, width, height, pixels):
+    """World-space origin, unit direction and depth-to-distance factor of the rays through the
+    centres of flat pixel indices `pixels` (row 0 at the top of the image)."""
+    sx, sy, cx, cy = frustum(camera, width, height)
+    x = 2 * (pixels % width + 0.5) / width - 1
+    y = 1 - 2 * (pixels // width + 0.5) / height
+    m = camera.matrix[:3, :3]
+    if camera.projection == "perspective":
+        local = np.stack([cx + x * sx, cy + y * sy, -np.ones_like(x)], 1)
+        origin = np.broadcast_to(camera.position, local.shape)
+        direction = local @ m.T
+        per_depth = np.linalg.norm(direction, axis=1)
+    else:
+        local = np.stack([cx + x * sx, cy + y * sy, np.zeros_like(x)], 1)
+        origin = local @ m.T + camera.position
+        direction = np.broadcast_to(-m[:, 2], local.shape)
+        per_depth = np.linalg.norm(direction, axis=1)
+    return origin, direction / per_depth[:, None], per_depth

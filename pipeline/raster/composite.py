@@ -1,0 +1,59 @@
+"""Per-pixel compositing: opaque surface or background, transparent layers back to front
+(course §5.8), and the halos of lights (§5.9) integrated along each view ray.
+
+A halo is a sphere of radius R around its light; a ray passing at distance b < R gains
+strength·I_l·c/(2R) per the course, c being the length of the chord it travels inside the sphere
+before it meets a surface. Between transparent layers, the halo light of each ray segment is
+composited like any light behind a layer, so a halo seen through a layer of alpha t keeps 1 − t.
+"""
+
+import numpy as np
+
+from .. import models
+from ..ops import numpy_ops
+
+
+def chord(origin, direction, centre, radius, near, far):
+    """Length of the ray segment [near, far] (distances along unit `direction`) inside the sphere."""
+    to_centre = centre - origin
+    along = np.einsum("ij,ij->i", to_centre, direction)
+    b2 = np.einsum("ij,ij->i", to_centre, to_centre) - along ** 2
+    half = np.sqrt(np.maximum(radius ** 2 - b2, 0.0))
+    enter = np.maximum(along - half, np.maximum(near, 0.0))
+    leave = np.minimum(along + half, far)
+    return np.where(b2 < radius ** 2, np.maximum(leave - enter, 0.0), 0.0)
+
+
+def halo_light(lights, rays, pixels, near, far):
+    """Halo radiance (n, 3) gathered by the rays of `pixels` between distances near and far."""
+    origin, direction = rays[0][pixels], rays[1][pixels]
+    total = np.zeros((len(pixels), 3))
+    for light in lights:
+        c = chord(origin, direction, light.position, light.halo.radius, near, far)
+        total += c[:, None] * models.halo_density(numpy_ops, light)
+    return total
+
+
+def composite(base_rgb, base_alpha, far, layers, halo_lights, rays):
+    """Composite transparent `layers` (pixel, distance, rgb, t), sorted by pixel then distance,
+    over the opaque/background image `base_rgb` (P, 3) whose surfaces lie at distances `far`."""
+    rgb, alpha = base_rgb.copy(), base_alpha.copy()
+    pixel, dist, color, t = layers
+    first = np.ones(len(pixel), bool)
+    first[1:] = pixel[1:] != pixel[:-1]
+    start = np.maximum.accumulate(np.where(first, np.arange(len(pixel)), 0))
+    rank = np.arange(len(pixel)) - start
+    prev = np.where(first, 0.0, np.roll(dist, 1))
+    if halo_lights:
+        last = np.zeros(len(rgb))
+        last[pixel] = dist  # sorted by distance, so the farthest layer is written last
+        everywhere = np.arange(len(rgb))
+        rgb += halo_light(halo_lights, rays, everywhere, last, far)
+    for r in range(rank.max() if len(rank) else -1, -1, -1):
+        sel = rank == r
+        p, tt = pixel[sel], t[sel]
+        rgb[p] = models.transparency(numpy_ops, tt, color[sel], rgb[p])
+        alpha[p] = tt + (1 - tt) * alpha[p]
+        if halo_lights:
+            rgb[p] += halo_light(halo_lights, rays, p, prev[sel], dist[sel])
+    return rgb, alpha

@@ -1,0 +1,106 @@
+"""The scene's meshes as one world-space triangle soup with everything shading needs per triangle.
+
+Normals follow Blender: facet normals by Newell's method (the sum of the facet's triangle cross
+products), vertex normals the normalized sum of incident facet normals (course §6.2) unless the
+mesh carries its own, both computed in object space and carried to the world by the normal matrix.
+A triangle seen from behind has its normals reversed, as Cycles does.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..scene import SHADING_MODES
+
+
+@dataclass
+class Soup:
+    positions: np.ndarray  # (T, 3, 3) world-space corners
+    corner_normals: np.ndarray  # (T, 3, 3) unit, facing the viewer
+    facet_normals: np.ndarray  # (T, 3) unit, facing the viewer
+    facet_centroids: np.ndarray  # (T, 3)
+    material: np.ndarray  # (T,) index into `materials`
+    materials: list  # Material, one entry per (object, slot)
+    shading: np.ndarray  # (T,) index into SHADING_MODES, per material
+    affine: np.ndarray  # (T,) bool
+    material_shading: np.ndarray  # (M,) shading mode of each material entry
+
+
+def _unit(v):
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
+
+
+def facet_normals(mesh):
+    """Unit facet normals (F,) by Newell's method, F = number of facets."""
+    p = mesh.positions[mesh.triangles]
+    cross = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    n_facets = mesh.polygons.max() + 1 if len(mesh.polygons) else 0
+    summed = np.stack([np.bincount(mesh.polygons, cross[:, k], n_facets) for k in range(3)], 1)
+    return _unit(summed)
+
+
+def _facet_vertices(mesh):
+    """Unique (facet, vertex) pairs (n, 2): each vertex of each facet once."""
+    facets = np.repeat(mesh.polygons, 3)
+    vertices = mesh.triangles.ravel()
+    if np.array_equal(mesh.polygons, np.arange(len(mesh.polygons))):  # triangles only: all unique
+        return np.stack([facets, vertices], 1)
+    key = np.unique(facets * len(mesh.positions) + vertices)
+    return np.stack([key // len(mesh.positions), key % len(mesh.positions)], 1)
+
+
+def vertex_normals(mesh, facet_n):
+    """Course §6.2: the normalized sum of the unit normals of the facets around each vertex."""
+    fv = _facet_vertices(mesh)
+    summed = np.stack([np.bincount(fv[:, 1], facet_n[fv[:, 0], k], len(mesh.positions)) for k in range(3)], 1)
+    return _unit(summed)
+
+
+def facet_centroids(mesh):
+    """Average of each facet's vertices (the face position Blender interpolates)."""
+    fv = _facet_vertices(mesh)
+    n = np.bincount(fv[:, 0])
+    return np.stack([np.bincount(fv[:, 0], mesh.positions[fv[:, 1], k]) for k in range(3)], 1) / n[:, None]
+
+
+def _object_soup(obj, camera):
+    mesh = obj.mesh
+    m3, shift = obj.matrix[:3, :3], obj.matrix[:3, 3]
+    normal_matrix = np.linalg.inv(m3)  # row vectors: n_world = n_object · M⁻¹
+    facet_n = facet_normals(mesh)
+    corner_n = mesh.normals if mesh.normals is not None else vertex_normals(mesh, facet_n)[mesh.triangles]
+    positions = mesh.positions[mesh.triangles] @ m3.T + shift
+    geometric = np.cross(positions[:, 1] - positions[:, 0], positions[:, 2] - positions[:, 0])
+    geometric *= np.sign(np.linalg.det(m3))  # a mirroring transform reverses the winding
+    if camera.projection == "perspective":
+        towards_viewer = camera.position - positions[:, 0]
+    else:
+        towards_viewer = camera.matrix[:3, 2]
+    side = np.where(np.einsum("ij,ij->i", np.broadcast_to(geometric, positions[:, 0].shape),
+                              np.broadcast_to(towards_viewer, positions[:, 0].shape)) < 0, -1.0, 1.0)
+    corner_world = _unit(corner_n @ normal_matrix) * side[:, None, None]
+    facet_world = _unit(facet_n @ normal_matrix)[mesh.polygons] * side[:, None]
+    centroids = (facet_centroids(mesh) @ m3.T + shift)[mesh.polygons]
+    return positions, corner_world, facet_world, centroids
+
+
+def build_soup(scene):
+    parts, materials, material_ids, shading, affine, material_shading = [], [], [], [], [], []
+    for obj in scene.objects:
+        if not len(obj.mesh.triangles):
+            continue
+        parts.append(_object_soup(obj, scene.camera))
+        material_ids.append(obj.mesh.material + len(materials))
+        materials.extend(obj.materials)
+        mode = SHADING_MODES.index(obj.shading)
+        material_shading.extend([mode] * len(obj.materials))
+        shading.append(np.full(len(obj.mesh.triangles), mode))
+        affine.append(np.full(len(obj.mesh.triangles), obj.interpolation == "affine"))
+    if not parts:
+        z = np.zeros((0, 3, 3))
+        return Soup(z, z, z[:, 0], z[:, 0], np.zeros(0, int), [], np.zeros(0, int), np.zeros(0, bool),
+                    np.zeros(0, int))
+    cat = lambda k: np.concatenate([p[k] for p in parts])
+    return Soup(cat(0), cat(1), cat(2), cat(3), np.concatenate(material_ids), materials,
+                np.concatenate(shading), np.concatenate(affine), np.array(material_shading))

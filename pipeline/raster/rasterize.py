@@ -1,0 +1,103 @@
+"""Coverage: which pixel centres each triangle covers, with exact integer edge functions.
+
+Screen positions are snapped to 1/256 pixel and edge functions evaluated in int64, so two
+triangles sharing an edge agree exactly on it; a centre on the edge belongs to the one triangle
+whose edge normal points to +x (or +y when the edge is horizontal): no cracks, no double coverage.
+Pixel centres are at +0.5; row 0 is the top of the image.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+SUBPIXEL = 256
+CANDIDATES_PER_CHUNK = 1 << 20  # bounds memory and keeps temporaries in cache-friendly sizes
+
+
+@dataclass
+class Fragments:
+    pixel: np.ndarray  # (n,) flat pixel index
+    tri: np.ndarray  # (n,) clipped-triangle index
+    lam: np.ndarray  # (n, 3) screen-space (affine) barycentrics
+    depth: np.ndarray  # (n,) view depth, perspective-correct
+
+
+def _setup(clip, width, height):
+    """Snapped screen corners, oriented counter-clockwise on screen, and the kept triangles."""
+    w = clip[:, :, 3]
+    x = (clip[:, :, 0] / w + 1) * (width / 2)
+    y = (1 - clip[:, :, 1] / w) * (height / 2)
+    X = np.rint(x * SUBPIXEL).astype(np.int64)
+    Y = np.rint(y * SUBPIXEL).astype(np.int64)
+    area = (X[:, 1] - X[:, 0]) * (Y[:, 2] - Y[:, 0]) - (X[:, 2] - X[:, 0]) * (Y[:, 1] - Y[:, 0])
+    flip = area < 0
+    order = np.where(flip[:, None], [0, 2, 1], [0, 1, 2])
+    X, Y = np.take_along_axis(X, order, 1), np.take_along_axis(Y, order, 1)
+    return X, Y, np.abs(area), order
+
+
+def _bbox(X, Y, width, height):
+    h = SUBPIXEL // 2
+    i0 = np.clip(-((h - X.min(1)) // SUBPIXEL), 0, width)
+    i1 = np.clip((X.max(1) - h) // SUBPIXEL, -1, width - 1)
+    j0 = np.clip(-((h - Y.min(1)) // SUBPIXEL), 0, height)
+    j1 = np.clip((Y.max(1) - h) // SUBPIXEL, -1, height - 1)
+    return i0, j0, np.maximum(i1 - i0 + 1, 0), np.maximum(j1 - j0 + 1, 0)
+
+
+def _edges(X, Y, i0, j0):
+    """Per edge i (opposite corner i): value at the bbox's first pixel centre (with the fill-rule
+    bias) and steps per pixel in x and y."""
+    X1, Y1 = np.roll(X, -1, 1), np.roll(Y, -1, 1)
+    X2, Y2 = np.roll(X, -2, 1), np.roll(Y, -2, 1)
+    a, b = Y1 - Y2, X2 - X1
+    owner = (a > 0) | ((a == 0) & (b > 0))
+    px = (i0 * SUBPIXEL + SUBPIXEL // 2)[:, None]
+    py = (j0 * SUBPIXEL + SUBPIXEL // 2)[:, None]
+    e0 = a * (px - X1) + b * (py - Y1) - (~owner)
+    return e0, a * SUBPIXEL, b * SUBPIXEL, (~owner).astype(np.int64)
+
+
+def _chunk_fragments(sel, nx, ny, i0, j0, e0, sa, sb, bias, area, width):
+    counts = nx[sel] * ny[sel]
+    starts = np.cumsum(counts) - counts
+    local = np.repeat(np.arange(len(sel)), counts)
+    k = np.arange(counts.sum()) - starts[local]
+    nxl = nx[sel][local]
+    dy = k // nxl
+    dx = k - dy * nxl
+    t = sel[local]
+    e = [e0[t, i] + sa[t, i] * dx + sb[t, i] * dy for i in range(3)]
+    inside = (e[0] >= 0) & (e[1] >= 0) & (e[2] >= 0)
+    t, dx, dy = t[inside], dx[inside], dy[inside]
+    lam = np.stack([(e[i][inside] + bias[t, i]) for i in range(3)], 1) / area[t, None].astype(float)
+    pixel = (j0[t] + dy) * width + i0[t] + dx
+    return t, pixel, lam
+
+
+def _chunks(counts):
+    """Split triangle indices into runs of about CANDIDATES_PER_CHUNK candidate pixels."""
+    chunk = (np.cumsum(counts) - counts) // CANDIDATES_PER_CHUNK
+    return np.split(np.arange(len(counts)), np.flatnonzero(np.diff(chunk)) + 1)
+
+
+def rasterize(clip, width, height):
+    """Fragments of (n, 3, 4) clip-space triangles (after clipping: every w > 0)."""
+    X, Y, area, order = _setup(clip, width, height)
+    i0, j0, nx, ny = _bbox(X, Y, width, height)
+    live = np.flatnonzero((area > 0) & (nx > 0) & (ny > 0))
+    e0, sa, sb, bias = _edges(X[live], Y[live], i0[live], j0[live])
+    i0, j0, nx, ny, area = i0[live], j0[live], nx[live], ny[live], area[live]
+    parts = [_chunk_fragments(sel, nx, ny, i0, j0, e0, sa, sb, bias, area, width)
+             for sel in _chunks(nx * ny) if len(sel)]
+    if not parts:
+        empty = np.zeros(0, np.int64)
+        return Fragments(empty, empty, np.zeros((0, 3)), np.zeros(0))
+    t, pixel, lam = (np.concatenate(p) for p in zip(*parts))
+    tri = live[t]
+    # Undo the on-screen reordering so lam refers to the triangle's own corners.
+    lam = np.take_along_axis(lam, np.argsort(order[tri], axis=1), 1)
+    inv_w = 1.0 / clip[tri, :, 3]
+    depth = np.einsum("ij,ij->i", lam, clip[tri, :, 2] * inv_w) / np.einsum("ij,ij->i", lam, inv_w)
+    return Fragments(pixel, tri, lam, depth)
+

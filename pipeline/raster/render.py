@@ -1,0 +1,98 @@
+"""Render a scene model with the NumPy rasterizer: an (H, W, 4) premultiplied, scene-linear image."""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .camera import pixel_rays, to_clip
+from .clip import clip_triangles
+from .composite import composite
+from .geometry import build_soup
+from .rasterize import rasterize
+from .shade import alphas, shade
+
+NO_FRAGMENT = np.iinfo(np.uint64).max
+
+
+def _nearest_opaque(frags, opaque, n_pixels):
+    """Index of the nearest opaque fragment of each pixel (-1 where none): a z-buffer whose key
+    is (depth, fragment) so ties go to the earlier triangle."""
+    idx = np.flatnonzero(opaque)
+    key = (frags.depth[idx].astype(np.float32).view(np.uint32).astype(np.uint64) << np.uint64(32)) \
+        | idx.astype(np.uint64)
+    zbuf = np.full(n_pixels, NO_FRAGMENT, np.uint64)
+    np.minimum.at(zbuf, frags.pixel[idx], key)
+    hit = zbuf != NO_FRAGMENT
+    winner = np.full(n_pixels, -1, np.int64)
+    winner[hit] = (zbuf[hit] & np.uint64(0xFFFFFFFF)).astype(np.int64)
+    return winner
+
+
+def _samples(frags, clip, bary, tri, soup, which):
+    """Original triangle and barycentrics of fragments `which`, perspective-correct (§8: λ_i/w_i
+    renormalized) or, for objects that ask for it, affine in screen space (§7)."""
+    ctri = frags.tri[which]
+    lam = frags.lam[which]
+    q = lam / clip[ctri, :, 3]
+    w = np.where(soup.affine[tri[ctri]][:, None], lam, q / q.sum(1, keepdims=True))
+    return tri[ctri], np.einsum("nj,njk->nk", w, bary[ctri])
+
+
+@dataclass
+class GBuffer:
+    """What each pixel sees: the nearest opaque sample and the transparent layers in front of it."""
+
+    soup: object
+    hit: np.ndarray  # pixels with an opaque surface
+    tri: np.ndarray  # (len(hit),) original triangle seen there
+    bary: np.ndarray  # (len(hit), 3) its barycentrics
+    far: np.ndarray  # (P,) distance along the view ray to the opaque surface (inf: none)
+    layers: tuple  # (pixel, distance, tri, bary, t) of transparent samples, front to back per pixel
+    rays: tuple  # origin, direction, distance per unit depth, per pixel
+
+
+def gbuffer(scene, width, height):
+    """Rasterize the scene at width × height samples into a G-buffer."""
+    n_pixels = width * height
+    soup = build_soup(scene)
+    clip = to_clip(scene.camera, width, height, soup.positions.reshape(-1, 3)).reshape(-1, 3, 4)
+    clip, bary, tri = clip_triangles(clip, scene.camera, width, height)
+    frags = rasterize(clip, width, height)
+    t = alphas(soup, tri[frags.tri])
+    winner = _nearest_opaque(frags, t >= 1.0, n_pixels)
+    rays = pixel_rays(scene.camera, width, height, np.arange(n_pixels))
+    hit = np.flatnonzero(winner >= 0)
+    far = np.full(n_pixels, np.inf)
+    far[hit] = frags.depth[winner[hit]] * rays[2][hit]
+    dist = frags.depth * rays[2][frags.pixel]
+    layer = np.flatnonzero((t < 1.0) & (dist < far[frags.pixel]))
+    layer = layer[np.lexsort((dist[layer], frags.pixel[layer]))]
+    opaque_tri, opaque_bary = _samples(frags, clip, bary, tri, soup, winner[hit])
+    layer_tri, layer_bary = _samples(frags, clip, bary, tri, soup, layer)
+    layers = (frags.pixel[layer], dist[layer], layer_tri, layer_bary, t[layer])
+    return GBuffer(soup, hit, opaque_tri, opaque_bary, far, layers, rays)
+
+
+def render_samples(scene, width, height):
+    """Render at exactly width × height samples: premultiplied rgb (P, 3) and alpha (P,)."""
+    n_pixels = width * height
+    r = scene.render
+    rgb = np.zeros((n_pixels, 3)) if r.transparent else np.tile(np.asarray(r.background, float), (n_pixels, 1))
+    alpha = np.zeros(n_pixels) if r.transparent else np.ones(n_pixels)
+    g = gbuffer(scene, width, height)
+    rgb[g.hit] = shade(scene, g.soup, g.tri, g.bary)
+    alpha[g.hit] = 1.0
+    pixel, dist, tri, bary, t = g.layers
+    layers = (pixel, dist, shade(scene, g.soup, tri, bary), t)
+    halos = [light for light in scene.lights if light.halo is not None and light.type != "sun"]
+    return composite(rgb, alpha, g.far, layers, halos, g.rays)
+
+
+def render(scene):
+    """The scene as an (H, W, 4) float32 image: scene-linear RGB premultiplied by alpha."""
+    scene.validate()
+    r = scene.render
+    n = r.supersample
+    rgb, alpha = render_samples(scene, r.width * n, r.height * n)
+    image = np.concatenate([rgb, alpha[:, None]], 1).reshape(r.height, n, r.width, n, 4)
+    return image.mean(axis=(1, 3)).astype(np.float32)

@@ -1,0 +1,237 @@
+"""Scene recipes: TOML files that map one-to-one onto the scene model (see docs/recipes.md).
+
+Every problem is reported as one line naming the file, the key and what is wrong.
+"""
+
+import inspect
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+from . import scene as S
+from .meshes.files import MeshFileError, read_mesh
+from .meshes.primitives import PRIMITIVES
+from .models import MODEL_TERMS, Terms
+
+
+class RecipeError(ValueError):
+    """A recipe that cannot become a scene."""
+
+
+def _is_number(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _number(v):
+    return _is_number(v), "a number", float(v) if _is_number(v) else None
+
+
+def _integer(v):
+    ok = isinstance(v, int) and not isinstance(v, bool)
+    return ok, "an integer", v
+
+
+def _string(v):
+    return isinstance(v, str), "a string", v
+
+
+def _boolean(v):
+    return isinstance(v, bool), "true or false", v
+
+
+def _numbers(n):
+    def check(v):
+        ok = isinstance(v, list) and len(v) == n and all(_is_number(x) for x in v)
+        return ok, f"a list of {n} numbers", np.array(v, float) if ok else None
+    return check
+
+
+def _strings(v):
+    ok = isinstance(v, list) and all(isinstance(x, str) for x in v)
+    return ok, "a list of strings", v
+
+
+VEC2, VEC3 = _numbers(2), _numbers(3)
+MATERIAL = {"name": _string, "model": _string, "terms": _strings, "specular_law": _string,
+            "ambient": VEC3, "diffuse": VEC3, "specular": VEC3, "shininess": _number,
+            "emission": VEC3, "alpha": _number}
+HALO = {"radius": _number, "strength": _number}
+MESH_OPTIONS = {"segments": _integer, "rings": _integer, "subdivisions": _integer, "vertices": _integer,
+                "major_segments": _integer, "minor_segments": _integer, "size": _number, "radius": _number,
+                "depth": _number, "major_radius": _number, "minor_radius": _number}
+SCHEMA = {
+    "render": {"width": _integer, "height": _integer, "background": VEC3, "supersample": _integer,
+               "transparent": _boolean},
+    "camera": {"type": _string, "position": VEC3, "look_at": VEC3, "up": VEC3, "rotation": VEC3,
+               "fov": _number, "ortho_scale": _number, "shift": VEC2, "clip": VEC2},
+    "ambient": {"color": VEC3, "intensity": _number},
+    "lights": [{"name": _string, "type": _string, "position": VEC3, "direction": VEC3, "color": VEC3,
+                "intensity": _number, "attenuation": VEC3, "spot_angle": _number,
+                "spot_exponent": _number, "halo": HALO}],
+    "objects": [{"name": _string, "mesh": _string, **MESH_OPTIONS, "location": VEC3, "rotation": VEC3,
+                 "scale": VEC3, "shading": _string, "interpolation": _string, "material": MATERIAL,
+                 "materials": [MATERIAL]}],
+}
+
+
+def _check(data, schema, where, fail):
+    """Type-check `data` against `schema`; returns the converted values."""
+    if isinstance(schema, list):
+        if not isinstance(data, list):
+            fail(where, "expected an array of tables")
+        return [_check(item, schema[0], f"{where}[{i}]", fail) for i, item in enumerate(data)]
+    if not isinstance(data, dict):
+        fail(where, "expected a table")
+    out = {}
+    for key, value in data.items():
+        path = f"{where}.{key}" if where else key
+        if key not in schema:
+            fail(path, f"unknown key (expected one of {', '.join(schema)})")
+        rule = schema[key]
+        if isinstance(rule, (dict, list)):
+            out[key] = _check(value, rule, path, fail)
+        else:
+            ok, expected, converted = rule(value)
+            if not ok:
+                fail(path, f"expected {expected}, got {value!r}")
+            out[key] = converted
+    return out
+
+
+def euler_xyz(degrees):
+    """Rotation matrix of Blender's XYZ Euler angles (X applied first), in degrees."""
+    x, y, z = np.radians(degrees)
+    rx = np.array([[1, 0, 0], [0, np.cos(x), -np.sin(x)], [0, np.sin(x), np.cos(x)]])
+    ry = np.array([[np.cos(y), 0, np.sin(y)], [0, 1, 0], [-np.sin(y), 0, np.cos(y)]])
+    rz = np.array([[np.cos(z), -np.sin(z), 0], [np.sin(z), np.cos(z), 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+def look_at(position, target, up):
+    """Camera-to-world matrix of a camera at `position` whose −Z points at `target`, +Y towards `up`."""
+    forward = np.asarray(target, float) - position
+    right = np.cross(forward, up)
+    if np.linalg.norm(forward) == 0 or np.linalg.norm(right) < 1e-12 * np.linalg.norm(forward):
+        return None
+    forward /= np.linalg.norm(forward)
+    right /= np.linalg.norm(right)
+    m = np.eye(4)
+    m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = right, np.cross(right, forward), -forward, position
+    return m
+
+
+def _transform(location, rotation, scale):
+    m = np.eye(4)
+    m[:3, :3] = euler_xyz(rotation) * scale
+    m[:3, 3] = location
+    return m
+
+
+class _Builder:
+    def __init__(self, path):
+        self.path = Path(path)
+
+    def fail(self, key, problem):
+        raise RecipeError(f"{self.path}: {key}: {problem}")
+
+    def camera(self, c):
+        position = c.get("position", np.array([0.0, -10.0, 0.0]))
+        if "rotation" in c:
+            matrix = _transform(position, c["rotation"], np.ones(3))
+        else:
+            matrix = look_at(position, c.get("look_at", np.zeros(3)), c.get("up", np.array([0.0, 0, 1])))
+            if matrix is None:
+                self.fail("camera.look_at", "coincides with the position or lies along 'up'")
+        clip = c.get("clip", (0.1, 100.0))
+        return S.Camera(matrix=matrix, projection=c.get("type", "perspective"),
+                        fov=np.radians(c.get("fov", 39.6)), ortho_scale=c.get("ortho_scale", 6.0),
+                        shift=tuple(c.get("shift", (0.0, 0.0))), clip_start=clip[0], clip_end=clip[1])
+
+    def light(self, i, d):
+        halo = d.get("halo")
+        return S.Light(name=d.get("name", f"light{i}"), type=d.get("type", "point"),
+                       color=d.get("color", np.ones(3)), intensity=d.get("intensity", 1.0),
+                       position=d.get("position", np.zeros(3)),
+                       direction=d.get("direction", np.array([0.0, 0, -1])),
+                       attenuation=tuple(d.get("attenuation", (1.0, 0.0, 0.0))),
+                       spot_angle=np.radians(d.get("spot_angle", 30.0)),
+                       spot_exponent=d.get("spot_exponent", 1.0),
+                       halo=None if halo is None else S.Halo(**{"radius": 0.5, "strength": 1.0, **halo}))
+
+    def material(self, where, d):
+        model = d.get("model", "blinn_phong")
+        terms = None
+        if "terms" in d:
+            unknown = set(d["terms"]) - set(Terms.__dataclass_fields__)
+            if unknown:
+                self.fail(f"{where}.terms", f"unknown term {sorted(unknown)[0]!r} "
+                          "(expected emission, ambient, diffuse, specular)")
+            terms = Terms(**{name: name in d["terms"] for name in Terms.__dataclass_fields__})
+        if model not in MODEL_TERMS:
+            self.fail(f"{where}.model", f"{model!r} is not one of {', '.join(MODEL_TERMS)}")
+        fields = {k: v for k, v in d.items() if k not in ("terms", "model")}
+        return S.Material(**{"name": where, **fields, "model": model, "terms": terms})
+
+    def mesh(self, where, d):
+        kind = d.get("mesh", "cube")
+        options = {k: v for k, v in d.items() if k in MESH_OPTIONS}
+        if kind in PRIMITIVES:
+            allowed = inspect.signature(PRIMITIVES[kind]).parameters
+            for key in options:
+                if key not in allowed:
+                    self.fail(f"{where}.{key}", f"not an option of mesh {kind!r} (it takes {', '.join(allowed)})")
+            return PRIMITIVES[kind](**options)
+        if options:
+            self.fail(f"{where}.{next(iter(options))}", f"options apply to primitives, not to file {kind!r}")
+        path = self.path.parent / kind
+        if Path(kind).suffix.lower() not in (".obj", ".ply"):
+            self.fail(f"{where}.mesh", f"{kind!r} is neither a primitive ({', '.join(PRIMITIVES)}) nor an .obj/.ply file")
+        if not path.is_file():
+            self.fail(f"{where}.mesh", f"file not found: {path}")
+        try:
+            return read_mesh(path)
+        except MeshFileError as e:
+            self.fail(f"{where}.mesh", str(e))
+
+    def object(self, i, d):
+        where = f"objects[{i}]"
+        if "material" in d and "materials" in d:
+            self.fail(f"{where}.materials", "give either 'material' or 'materials', not both")
+        raw = d.get("materials", [d.get("material", {})])
+        materials = [self.material(f"{where}.material" if "materials" not in d else f"{where}.materials[{k}]", m)
+                     for k, m in enumerate(raw)]
+        mesh = self.mesh(where, d)
+        matrix = _transform(d.get("location", np.zeros(3)), d.get("rotation", np.zeros(3)),
+                            d.get("scale", np.ones(3)))
+        return S.Object(name=d.get("name", f"object{i}"), mesh=mesh, matrix=matrix, materials=materials,
+                        shading=d.get("shading", "phong"), interpolation=d.get("interpolation", "perspective"))
+
+    def scene(self, data):
+        r = data.get("render", {})
+        render = S.RenderSettings(width=r.get("width", 320), height=r.get("height", 240),
+                                  background=r.get("background", np.full(3, 0.05)),
+                                  supersample=r.get("supersample", 1), transparent=r.get("transparent", False))
+        a = data.get("ambient", {})
+        return S.Scene(render=render, camera=self.camera(data.get("camera", {})),
+                       ambient=S.Ambient(color=a.get("color", np.ones(3)), intensity=a.get("intensity", 0.0)),
+                       lights=[self.light(i, d) for i, d in enumerate(data.get("lights", []))],
+                       objects=[self.object(i, d) for i, d in enumerate(data.get("objects", []))])
+
+
+def load_recipe(path, size=None):
+    """Scene model of the recipe at `path`, validated; `size` (w, h) overrides [render]."""
+    builder = _Builder(path)
+    try:
+        data = tomllib.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise RecipeError(f"{path}: file not found") from None
+    except tomllib.TOMLDecodeError as e:
+        raise RecipeError(f"{path}: TOML syntax error: {e}") from None
+    scene = builder.scene(_check(data, SCHEMA, "", builder.fail))
+    if size is not None:
+        scene.render.width, scene.render.height = size
+    try:
+        return scene.validate()
+    except S.SceneError as e:
+        raise RecipeError(f"{path}: {e}") from None

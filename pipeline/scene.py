@@ -1,0 +1,145 @@
+"""The engine-neutral scene model: what every front-end fills and every back-end reads.
+
+Conventions are Blender's: right-handed, Z up in the world; a camera looks down its local −Z with
++Y up; angles in radians; colours scene-linear RGB. Meshes are NumPy arrays.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .models import MODEL_TERMS, SPECULAR_LAWS, Terms
+
+SHADING_MODES = ("flat", "gouraud", "phong")
+INTERPOLATIONS = ("perspective", "affine")
+LIGHT_TYPES = ("point", "sun", "spot")
+PROJECTIONS = ("perspective", "orthographic")
+
+
+class SceneError(ValueError):
+    """A scene value that cannot be rendered; the message names the object and the field."""
+
+
+def _vec(value, n=3):
+    return np.asarray(value, dtype=float).reshape(n)
+
+
+@dataclass
+class Camera:
+    matrix: np.ndarray = field(default_factory=lambda: np.eye(4))  # camera -> world
+    projection: str = "perspective"
+    fov: float = np.radians(39.6)  # across the larger image side (sensor fit Auto)
+    ortho_scale: float = 6.0  # extent of the larger image side
+    shift: tuple = (0.0, 0.0)  # in units of the larger image side, as Blender's shift_x/y
+    clip_start: float = 0.1
+    clip_end: float = 100.0
+
+    @property
+    def position(self):
+        return self.matrix[:3, 3]
+
+
+@dataclass
+class Ambient:
+    color: np.ndarray = field(default_factory=lambda: np.ones(3))
+    intensity: float = 0.0
+
+    @property
+    def I_a(self):
+        return _vec(self.color) * self.intensity
+
+
+@dataclass
+class Halo:
+    radius: float = 0.5
+    strength: float = 1.0
+
+
+@dataclass
+class Light:
+    name: str = "light"
+    type: str = "point"
+    color: np.ndarray = field(default_factory=lambda: np.ones(3))
+    intensity: float = 1.0
+    position: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    direction: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, -1.0]))  # travel
+    attenuation: tuple = (1.0, 0.0, 0.0)  # k_c, k_l, k_q
+    spot_angle: float = np.radians(30.0)  # cone half-angle
+    spot_exponent: float = 1.0  # concentration p
+    halo: Halo | None = None
+
+
+@dataclass
+class Material:
+    name: str = "material"
+    model: str = "blinn_phong"
+    terms: Terms | None = None  # None: the model's preset
+    specular_law: str | None = None  # None: "phong" for the phong model, else "blinn_phong"
+    ambient: np.ndarray = field(default_factory=lambda: np.full(3, 0.2))  # p_a
+    diffuse: np.ndarray = field(default_factory=lambda: np.full(3, 0.8))  # p_d
+    specular: np.ndarray = field(default_factory=lambda: np.full(3, 0.5))  # p_s
+    shininess: float = 32.0  # n
+    emission: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    alpha: float = 1.0  # t: 1 opaque, 0 fully transparent
+
+    @property
+    def active_terms(self) -> Terms:
+        return self.terms if self.terms is not None else MODEL_TERMS[self.model]
+
+    @property
+    def law(self) -> str:
+        if self.specular_law is not None:
+            return self.specular_law
+        return "phong" if self.model == "phong" else "blinn_phong"
+
+
+@dataclass
+class Mesh:
+    positions: np.ndarray  # (V, 3)
+    triangles: np.ndarray  # (T, 3) vertex indices
+    polygons: np.ndarray | None = None  # (T,) facet of each triangle; None: each its own
+    normals: np.ndarray | None = None  # (T, 3, 3) per-corner normals the mesh carries, or None
+    uvs: np.ndarray | None = None  # (T, 3, 2) per-corner texture coordinates, or None
+    material: np.ndarray | None = None  # (T,) index into the object's materials; None: all 0
+
+    def __post_init__(self):
+        self.positions = np.asarray(self.positions, dtype=float).reshape(-1, 3)
+        self.triangles = np.asarray(self.triangles, dtype=np.int64).reshape(-1, 3)
+        t = len(self.triangles)
+        self.polygons = np.arange(t) if self.polygons is None else np.asarray(self.polygons, np.int64)
+        self.material = np.zeros(t, np.int64) if self.material is None else np.asarray(self.material, np.int64)
+
+
+@dataclass
+class Object:
+    name: str
+    mesh: Mesh
+    matrix: np.ndarray = field(default_factory=lambda: np.eye(4))  # object -> world
+    materials: list = field(default_factory=lambda: [Material()])
+    shading: str = "phong"
+    interpolation: str = "perspective"
+
+
+@dataclass
+class RenderSettings:
+    width: int = 320
+    height: int = 240
+    background: np.ndarray = field(default_factory=lambda: np.full(3, 0.05))
+    supersample: int = 1  # N×N samples per pixel, box filtered
+    transparent: bool = False  # film transparent: background alpha 0
+
+
+@dataclass
+class Scene:
+    render: RenderSettings = field(default_factory=RenderSettings)
+    camera: Camera = field(default_factory=Camera)
+    ambient: Ambient = field(default_factory=Ambient)
+    lights: list = field(default_factory=list)
+    objects: list = field(default_factory=list)
+
+    def validate(self):
+        """Raise SceneError naming the first invalid object and field."""
+        from .validate import validate_scene
+
+        validate_scene(self)
+        return self

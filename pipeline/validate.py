@@ -1,0 +1,129 @@
+"""Scene validation: one clear error naming the object and the field, before anything renders."""
+
+import numpy as np
+
+from .models import MODEL_TERMS, SPECULAR_LAWS
+from .scene import INTERPOLATIONS, LIGHT_TYPES, PROJECTIONS, SHADING_MODES, SceneError
+
+
+def _fail(where, field, problem):
+    raise SceneError(f"{where}: {field}: {problem}")
+
+
+def _finite(where, field, value, shape=None):
+    a = np.asarray(value, dtype=float)
+    if shape is not None and a.shape != shape:
+        _fail(where, field, f"expected shape {shape}, got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        _fail(where, field, "must be finite (got NaN or infinity)")
+    return a
+
+
+def _non_negative(where, field, value, shape=None):
+    a = _finite(where, field, value, shape)
+    if np.any(a < 0):
+        _fail(where, field, f"must be >= 0 (got {a.tolist() if a.ndim else float(a)})")
+    return a
+
+
+def _choice(where, field, value, choices):
+    if value not in choices:
+        _fail(where, field, f"{value!r} is not one of {', '.join(choices)}")
+
+
+def _positive(where, field, value):
+    if not (np.isfinite(value) and value > 0):
+        _fail(where, field, f"must be > 0 (got {value})")
+
+
+def validate_camera(cam):
+    where = "camera"
+    m = _finite(where, "matrix", cam.matrix, (4, 4))
+    if abs(np.linalg.det(m[:3, :3])) < 1e-12:
+        _fail(where, "matrix", "degenerate orientation (zero scale or collinear axes)")
+    _choice(where, "projection", cam.projection, PROJECTIONS)
+    if cam.projection == "perspective" and not (0 < cam.fov < np.pi):
+        _fail(where, "fov", f"must be in (0, 180) degrees (got {np.degrees(cam.fov):g})")
+    if cam.projection == "orthographic":
+        _positive(where, "ortho_scale", cam.ortho_scale)
+    _finite(where, "shift", cam.shift, (2,))
+    _positive(where, "clip_start", cam.clip_start)
+    if not cam.clip_end > cam.clip_start:
+        _fail(where, "clip_end", f"must exceed clip_start ({cam.clip_end} <= {cam.clip_start})")
+
+
+def validate_light(light):
+    where = f"light '{light.name}'"
+    _choice(where, "type", light.type, LIGHT_TYPES)
+    _non_negative(where, "color", light.color, (3,))
+    _non_negative(where, "intensity", light.intensity, ())
+    _finite(where, "position", light.position, (3,))
+    direction = _finite(where, "direction", light.direction, (3,))
+    k = _non_negative(where, "attenuation", light.attenuation, (3,))
+    if light.type != "sun" and k.sum() <= 0:
+        _fail(where, "attenuation", "k_c, k_l and k_q cannot all be 0")
+    if light.type != "point" and np.linalg.norm(direction) == 0:
+        _fail(where, "direction", "must not be the zero vector")
+    if light.type == "spot":
+        if not (0 < light.spot_angle <= np.pi / 2):
+            _fail(where, "spot_angle", f"half-angle must be in (0, 90] degrees (got {np.degrees(light.spot_angle):g})")
+        _non_negative(where, "spot_exponent", light.spot_exponent, ())
+    if light.halo is not None:
+        _positive(where, "halo.radius", light.halo.radius)
+        _non_negative(where, "halo.strength", light.halo.strength, ())
+
+
+def validate_material(where, mat):
+    _choice(where, "model", mat.model, tuple(MODEL_TERMS))
+    _choice(where, "specular_law", mat.law, SPECULAR_LAWS)
+    for name in ("ambient", "diffuse", "specular", "emission"):
+        _non_negative(where, name, getattr(mat, name), (3,))
+    _non_negative(where, "shininess", mat.shininess, ())
+    alpha = _finite(where, "alpha", mat.alpha, ())
+    if not 0.0 <= alpha <= 1.0:
+        _fail(where, "alpha", f"must be in [0, 1] (got {float(alpha)})")
+
+
+def validate_mesh(where, mesh, n_materials):
+    _finite(where, "mesh.positions", mesh.positions)
+    t = len(mesh.triangles)
+    if t and (mesh.triangles.min() < 0 or mesh.triangles.max() >= len(mesh.positions)):
+        _fail(where, "mesh.triangles", "vertex index out of range")
+    for name, shape in (("normals", (t, 3, 3)), ("uvs", (t, 3, 2))):
+        if getattr(mesh, name) is not None:
+            _finite(where, f"mesh.{name}", getattr(mesh, name), shape)
+    for name in ("polygons", "material"):
+        if getattr(mesh, name).shape != (t,):
+            _fail(where, f"mesh.{name}", f"expected one entry per triangle ({t})")
+    if t and (mesh.material.min() < 0 or mesh.material.max() >= n_materials):
+        _fail(where, "mesh.material", f"material index out of range (object has {n_materials})")
+
+
+def validate_object(obj):
+    where = f"object '{obj.name}'"
+    m = _finite(where, "matrix", obj.matrix, (4, 4))
+    if abs(np.linalg.det(m[:3, :3])) < 1e-300:
+        _fail(where, "matrix", "zero scale")
+    _choice(where, "shading", obj.shading, SHADING_MODES)
+    _choice(where, "interpolation", obj.interpolation, INTERPOLATIONS)
+    if not obj.materials:
+        _fail(where, "materials", "needs at least one material")
+    for mat in obj.materials:
+        validate_material(f"{where}: material '{mat.name}'", mat)
+    validate_mesh(where, obj.mesh, len(obj.materials))
+
+
+def validate_scene(scene):
+    r = scene.render
+    for name in ("width", "height", "supersample"):
+        value = getattr(r, name)
+        if not (isinstance(value, (int, np.integer)) and value >= 1):
+            _fail("render", name, f"must be a positive integer (got {value!r})")
+    _non_negative("render", "background", r.background, (3,))
+    validate_camera(scene.camera)
+    _non_negative("ambient", "color", scene.ambient.color, (3,))
+    _non_negative("ambient", "intensity", scene.ambient.intensity, ())
+    for light in scene.lights:
+        validate_light(light)
+    for obj in scene.objects:
+        validate_object(obj)
