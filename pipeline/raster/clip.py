@@ -6,8 +6,8 @@ always interpolates the original triangle's attributes, whatever clipping did to
 
 import numpy as np
 
-# Screen coordinates stay within ±2^20 pixels so fixed-point edge functions fit in int64.
-GUARD_PIXELS = 2.0 ** 20
+# Screen coordinates stay within ±2^16 pixels so fixed-point edge functions fit in int64.
+GUARD_PIXELS = 2.0 ** 16
 
 
 def planes(camera, width, height):

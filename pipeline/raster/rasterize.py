@@ -1,6 +1,6 @@
 """Coverage: which pixel centres each triangle covers, with exact integer edge functions.
 
-Screen positions are snapped to 1/256 pixel and edge functions evaluated in int64, so two
+Screen positions are snapped to 1/4096 pixel and edge functions evaluated in int64, so two
 triangles sharing an edge agree exactly on it; a centre on the edge belongs to the one triangle
 whose edge normal points to +x (or +y when the edge is horizontal): no cracks, no double coverage.
 Pixel centres are at +0.5; row 0 is the top of the image.
@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-SUBPIXEL = 256
+SUBPIXEL = 4096  # 1/4096 pixel: positions snap by at most 1/8192 pixel
 CANDIDATES_PER_CHUNK = 1 << 20  # bounds memory and keeps temporaries in cache-friendly sizes
 
 
