@@ -32,13 +32,15 @@ def read_obj(path):
     counts = np.array([len(f.split()) for f in faces])
     if counts.min() < 3:
         raise MeshFileError(f"{path}: a face has fewer than 3 corners")
-    # Every corner is v, v/vt, v//vn or v/vt/vn; pad to three slots so one array holds them all.
-    slots = re.sub(r"(?<![/\d-])(-?\d+)(?![/\d])", r"\1//", " ".join(faces))
-    slots = re.sub(r"(-?\d+)/(-?\d+)(?=\s|$)", r"\1/\2/", slots)
-    parts = np.array([s.split("/") for s in slots.split()], dtype=object)
-    if parts.ndim != 2 or parts.shape[1] != 3:
-        raise MeshFileError(f"{path}: malformed 'f' line")
-    idx = np.where(parts == "", "0", parts).astype(np.int64)
+    # Every corner is v, v/vt, v//vn or v/vt/vn: pad each to three slots.
+    try:
+        parts = np.array([(c.split("/") + ["", ""])[:3] for c in " ".join(faces).split()])
+    except ValueError:
+        raise MeshFileError(f"{path}: malformed 'f' line") from None
+    try:
+        idx = np.where(parts == "", "0", parts).astype(np.int64)
+    except ValueError:
+        raise MeshFileError(f"{path}: malformed 'f' line") from None
     resolve = lambda i, n: np.where(i < 0, n + i, i - 1)  # OBJ indices are 1-based, negative relative
     corner_v = resolve(idx[:, 0], len(v))
     if corner_v.min() < 0 or corner_v.max() >= len(v):

@@ -1,0 +1,88 @@
+"""Primitive builders and OBJ / PLY readers."""
+
+import numpy as np
+import pytest
+
+from ombrage.pipeline.meshes import primitives
+from ombrage.pipeline.meshes.files import MeshFileError, read_mesh
+
+
+def volume(mesh):
+    p = mesh.positions[mesh.triangles]
+    return np.einsum("ij,ij->i", p[:, 0], np.cross(p[:, 1], p[:, 2])).sum() / 6
+
+
+def directed_edges(mesh):
+    t = mesh.triangles
+    return np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+
+
+@pytest.mark.parametrize("name, expected", [
+    ("cube", 8.0), ("uv_sphere", None), ("ico_sphere", None), ("cylinder", None), ("torus", None)])
+def test_primitives_are_closed_and_face_outwards(name, expected):
+    mesh = primitives.PRIMITIVES[name]()
+    e = directed_edges(mesh)
+    pairs = set(map(tuple, e))
+    assert len(pairs) == len(e), "an edge is used twice in one direction"
+    assert all((b, a) in pairs for a, b in pairs), "open boundary"
+    assert volume(mesh) > 0
+    if expected:
+        assert volume(mesh) == pytest.approx(expected)
+
+
+def test_sphere_volumes_converge_to_four_thirds_pi():
+    assert volume(primitives.uv_sphere(128, 64)) == pytest.approx(4 / 3 * np.pi, rel=2e-3)
+    assert volume(primitives.ico_sphere(4)) == pytest.approx(4 / 3 * np.pi, rel=5e-3)
+
+
+def test_teapot_is_oriented_consistently_and_outwards():
+    mesh = primitives.teapot(6)
+    e = directed_edges(mesh)
+    assert len(set(map(tuple, e))) == len(e)
+    assert volume(mesh) > 20  # Newell's teapot holds about 25.7 cubic units at this scale
+    assert mesh.positions[:, 2].min() == pytest.approx(0) and mesh.positions[:, 2].max() == pytest.approx(3.15)
+
+
+def test_uv_sphere_facets_keep_their_quads():
+    mesh = primitives.uv_sphere(8, 4)
+    assert len(np.unique(mesh.polygons)) == 8 * 2 + 8 * 2  # 2 rows of quads + 2 caps of triangles
+    assert len(mesh.triangles) == 8 * 2 * 2 + 16
+
+
+def test_obj_with_quads_normals_uvs_and_negative_indices(tmp_path):
+    path = tmp_path / "q.obj"
+    path.write_text("# quad\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\n"
+                    "f 1/1/1 2/2/1 3/3/1 4/4/1\nf -4/-4/-1 -2/-2/-1 -1/-1/-1\n")
+    mesh = read_mesh(path)
+    assert len(mesh.triangles) == 3 and mesh.polygons.tolist() == [0, 0, 1]
+    np.testing.assert_allclose(mesh.normals, np.broadcast_to([0, 0, 1.0], (3, 3, 3)))
+    np.testing.assert_allclose(mesh.uvs[0], [[0, 0], [1, 0], [1, 1]])
+    np.testing.assert_array_equal(mesh.triangles[2], [0, 2, 3])
+
+
+def test_ply_ascii_and_binary_agree(tmp_path):
+    header = ("ply\nformat {fmt} 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\n"
+              "property float nx\nproperty float ny\nproperty float nz\n"
+              "element face 2\nproperty list uchar int vertex_indices\nend_header\n")
+    verts = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 0, 0]], np.float32)
+    normals = np.tile(np.float32([0, 0, 1]), (5, 1))
+    ascii_body = "".join(" ".join(map(str, list(v) + list(n))) + "\n" for v, n in zip(verts, normals))
+    ascii_body += "4 0 1 2 3\n3 1 4 2\n"
+    (tmp_path / "a.ply").write_text(header.format(fmt="ascii") + ascii_body)
+    rec = np.hstack([verts, normals]).astype("<f4").tobytes()
+    faces = bytes([4]) + np.array([0, 1, 2, 3], "<i4").tobytes() + bytes([3]) + np.array([1, 4, 2], "<i4").tobytes()
+    (tmp_path / "b.ply").write_bytes(header.format(fmt="binary_little_endian").encode() + rec + faces)
+    a, b = read_mesh(tmp_path / "a.ply"), read_mesh(tmp_path / "b.ply")
+    for m in (a, b):
+        assert m.triangles.tolist() == [[0, 1, 2], [0, 2, 3], [1, 4, 2]] and m.polygons.tolist() == [0, 0, 1]
+        np.testing.assert_allclose(m.normals[:, :, 2], 1.0)
+    np.testing.assert_allclose(a.positions, b.positions)
+
+
+def test_bad_mesh_files_fail_clearly(tmp_path):
+    (tmp_path / "bad.obj").write_text("v 0 0 0\nf 1 2 3\n")
+    with pytest.raises(MeshFileError, match="missing vertex"):
+        read_mesh(tmp_path / "bad.obj")
+    (tmp_path / "x.ply").write_text("not a ply")
+    with pytest.raises(MeshFileError, match="not a PLY file"):
+        read_mesh(tmp_path / "x.ply")
