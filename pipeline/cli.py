@@ -51,7 +51,10 @@ def main(argv=None):
     from .recipe import RecipeError
     from .scene import SceneError
 
+    from .platform import keep_freed_memory
+
     args = parser().parse_args(argv)
+    keep_freed_memory()
     if getattr(args, "engine", None) is None:
         args.engine = ["numpy"]
     try:

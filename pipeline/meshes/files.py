@@ -136,23 +136,23 @@ def read_ply(path):
 
 
 def _ply_faces_ascii(tokens, count, path):
-    """ASCII face list: each record is its corner count then that many indices."""
-    counts, pos = np.empty(count, np.int64), 0
-    flat = np.array(tokens, dtype=np.int64) if count else np.zeros(0, np.int64)
-    # Record starts depend on earlier counts; walk them in runs of equal counts, as in binary.
-    corners, i = [], 0
-    while i < count:
-        k = int(flat[pos])
-        stride = k + 1
-        n_left = count - i
-        run = flat[pos: pos + stride * n_left][: (len(flat) - pos) // stride * stride].reshape(-1, stride)
-        same = np.flatnonzero(run[:, 0] != k)
-        run = run[: same[0] if len(same) else len(run)][:n_left]
-        counts[i: i + len(run)] = k
-        corners.append(run[:, 1:].reshape(-1))
-        i += len(run)
-        pos += len(run) * stride
-    return counts, np.concatenate(corners) if corners else np.zeros(0, np.int64), [t for t in tokens[pos:]]
+    """ASCII face list: each record is its corner count then that many indices. Record starts
+    depend on earlier counts, so runs of faces with equal counts are read at once, as in binary."""
+    counts, corners, pos = [], [], 0
+    try:
+        while len(counts) < count:
+            stride = int(tokens[pos]) + 1
+            block = tokens[pos: pos + stride * (count - len(counts))]
+            run = np.array(block[: len(block) // stride * stride], dtype=float).astype(np.int64)
+            run = run.reshape(-1, stride)
+            other = np.flatnonzero(run[:, 0] != stride - 1)
+            run = run[: other[0] if len(other) else len(run)]
+            counts.extend([stride - 1] * len(run))
+            corners.append(run[:, 1:].reshape(-1))
+            pos += run.size
+    except (IndexError, ValueError):
+        raise MeshFileError(f"{path}: truncated or malformed face list") from None
+    return np.array(counts, np.int64), np.concatenate(corners) if corners else np.zeros(0, np.int64), tokens[pos:]
 
 
 def read_mesh(path):

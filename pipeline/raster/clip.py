@@ -63,7 +63,12 @@ def clip_triangles(clip, camera, width, height):
     and the original triangle of each (n,). Only triangles crossing a plane are split."""
     tri = np.arange(len(clip))
     bary = np.broadcast_to(np.eye(3), (len(clip), 3, 3))
-    for coeffs, const in planes(camera, width, height):
+    all_planes = planes(camera, width, height)
+    coeffs_all = np.stack([c for c, _ in all_planes], 1)
+    outside = (clip @ coeffs_all + np.array([k for _, k in all_planes]) < 0).any(1)  # (T, planes)
+    if not outside.any():
+        return clip, bary, tri
+    for coeffs, const in all_planes:
         dist = clip @ coeffs + const
         crossing = (dist < 0).any(1)
         if not crossing.any():

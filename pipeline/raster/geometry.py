@@ -18,7 +18,7 @@ class Soup:
     positions: np.ndarray  # (T, 3, 3) world-space corners
     corner_normals: np.ndarray  # (T, 3, 3) unit, facing the viewer
     facet_normals: np.ndarray  # (T, 3) unit, facing the viewer
-    facet_centroids: np.ndarray  # (T, 3)
+    facet_centroids: np.ndarray  # (T, 3), for flat-shaded objects (zeros elsewhere)
     material: np.ndarray  # (T,) index into `materials`
     materials: list  # Material, one entry per (object, slot)
     shading: np.ndarray  # (T,) index into SHADING_MODES, per material
@@ -46,7 +46,8 @@ def _facet_vertices(mesh):
     vertices = mesh.triangles.ravel()
     if np.array_equal(mesh.polygons, np.arange(len(mesh.polygons))):  # triangles only: all unique
         return np.stack([facets, vertices], 1)
-    key = np.unique(facets * len(mesh.positions) + vertices)
+    key = np.sort(facets * len(mesh.positions) + vertices)
+    key = key[np.concatenate(([True], key[1:] != key[:-1]))]
     return np.stack([key // len(mesh.positions), key % len(mesh.positions)], 1)
 
 
@@ -64,12 +65,29 @@ def facet_centroids(mesh):
     return np.stack([np.bincount(fv[:, 0], mesh.positions[fv[:, 1], k]) for k in range(3)], 1) / n[:, None]
 
 
+def mesh_normals(mesh):
+    """(facet normals, per-corner normals), computed once per mesh: the arrays of a Mesh are not
+    changed once it has been rendered (Blender caches its mesh normals the same way)."""
+    cached = mesh.__dict__.get("_normals")
+    if cached is None:
+        facet_n = facet_normals(mesh)
+        corner_n = mesh.normals if mesh.normals is not None else vertex_normals(mesh, facet_n)[mesh.triangles]
+        cached = mesh.__dict__["_normals"] = (facet_n, corner_n)
+    return cached
+
+
+def mesh_centroids(mesh):
+    cached = mesh.__dict__.get("_centroids")
+    if cached is None:
+        cached = mesh.__dict__["_centroids"] = facet_centroids(mesh)
+    return cached
+
+
 def _object_soup(obj, camera):
     mesh = obj.mesh
     m3, shift = obj.matrix[:3, :3], obj.matrix[:3, 3]
     normal_matrix = np.linalg.inv(m3)  # row vectors: n_world = n_object · M⁻¹
-    facet_n = facet_normals(mesh)
-    corner_n = mesh.normals if mesh.normals is not None else vertex_normals(mesh, facet_n)[mesh.triangles]
+    facet_n, corner_n = mesh_normals(mesh)
     positions = mesh.positions[mesh.triangles] @ m3.T + shift
     geometric = np.cross(positions[:, 1] - positions[:, 0], positions[:, 2] - positions[:, 0])
     geometric *= np.sign(np.linalg.det(m3))  # a mirroring transform reverses the winding
@@ -81,7 +99,7 @@ def _object_soup(obj, camera):
                               np.broadcast_to(towards_viewer, positions[:, 0].shape)) < 0, -1.0, 1.0)
     corner_world = _unit(corner_n @ normal_matrix) * side[:, None, None]
     facet_world = _unit(facet_n @ normal_matrix)[mesh.polygons] * side[:, None]
-    centroids = (facet_centroids(mesh) @ m3.T + shift)[mesh.polygons]
+    centroids = (mesh_centroids(mesh) @ m3.T + shift)[mesh.polygons] if obj.shading == "flat" else None
     return positions, corner_world, facet_world, centroids
 
 
@@ -101,6 +119,6 @@ def build_soup(scene):
         z = np.zeros((0, 3, 3))
         return Soup(z, z, z[:, 0], z[:, 0], np.zeros(0, int), [], np.zeros(0, int), np.zeros(0, bool),
                     np.zeros(0, int))
-    cat = lambda k: np.concatenate([p[k] for p in parts])
+    cat = lambda k: np.concatenate([p[k] if p[k] is not None else np.zeros_like(p[2]) for p in parts])
     return Soup(cat(0), cat(1), cat(2), cat(3), np.concatenate(material_ids), materials,
                 np.concatenate(shading), np.concatenate(affine), np.array(material_shading))

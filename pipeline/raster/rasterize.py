@@ -6,11 +6,14 @@ whose edge normal points to +x (or +y when the edge is horizontal): no cracks, n
 Pixel centres are at +0.5; row 0 is the top of the image.
 """
 
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 
 SUBPIXEL = 4096  # 1/4096 pixel: positions snap by at most 1/8192 pixel
+THREADS = min(4, os.cpu_count() or 1)
 CANDIDATES_PER_CHUNK = 1 << 20  # bounds memory and keeps temporaries in cache-friendly sizes
 
 
@@ -31,17 +34,25 @@ def _setup(clip, width, height):
     Y = np.rint(y * SUBPIXEL).astype(np.int64)
     area = (X[:, 1] - X[:, 0]) * (Y[:, 2] - Y[:, 0]) - (X[:, 2] - X[:, 0]) * (Y[:, 1] - Y[:, 0])
     flip = area < 0
-    order = np.where(flip[:, None], [0, 2, 1], [0, 1, 2])
-    X, Y = np.take_along_axis(X, order, 1), np.take_along_axis(Y, order, 1)
-    return X, Y, np.abs(area), order
+    X[flip] = X[flip][:, [0, 2, 1]]
+    Y[flip] = Y[flip][:, [0, 2, 1]]
+    return X, Y, np.abs(area), flip
+
+
+def _min3(a):
+    return np.minimum(np.minimum(a[:, 0], a[:, 1]), a[:, 2])
+
+
+def _max3(a):
+    return np.maximum(np.maximum(a[:, 0], a[:, 1]), a[:, 2])
 
 
 def _bbox(X, Y, width, height):
     h = SUBPIXEL // 2
-    i0 = np.clip(-((h - X.min(1)) // SUBPIXEL), 0, width)
-    i1 = np.clip((X.max(1) - h) // SUBPIXEL, -1, width - 1)
-    j0 = np.clip(-((h - Y.min(1)) // SUBPIXEL), 0, height)
-    j1 = np.clip((Y.max(1) - h) // SUBPIXEL, -1, height - 1)
+    i0 = np.clip(-((h - _min3(X)) // SUBPIXEL), 0, width)
+    i1 = np.clip((_max3(X) - h) // SUBPIXEL, -1, width - 1)
+    j0 = np.clip(-((h - _min3(Y)) // SUBPIXEL), 0, height)
+    j1 = np.clip((_max3(Y) - h) // SUBPIXEL, -1, height - 1)
     return i0, j0, np.maximum(i1 - i0 + 1, 0), np.maximum(j1 - j0 + 1, 0)
 
 
@@ -83,20 +94,22 @@ def _chunks(counts):
 
 def rasterize(clip, width, height):
     """Fragments of (n, 3, 4) clip-space triangles (after clipping: every w > 0)."""
-    X, Y, area, order = _setup(clip, width, height)
+    X, Y, area, flip = _setup(clip, width, height)
     i0, j0, nx, ny = _bbox(X, Y, width, height)
     live = np.flatnonzero((area > 0) & (nx > 0) & (ny > 0))
     e0, sa, sb, bias = _edges(X[live], Y[live], i0[live], j0[live])
     i0, j0, nx, ny, area = i0[live], j0[live], nx[live], ny[live], area[live]
-    parts = [_chunk_fragments(sel, nx, ny, i0, j0, e0, sa, sb, bias, area, width)
-             for sel in _chunks(nx * ny) if len(sel)]
+    run = lambda sel: _chunk_fragments(sel, nx, ny, i0, j0, e0, sa, sb, bias, area, width)
+    with ThreadPoolExecutor(THREADS) as pool:  # NumPy releases the GIL inside each operation
+        parts = list(pool.map(run, [sel for sel in _chunks(nx * ny) if len(sel)]))
     if not parts:
         empty = np.zeros(0, np.int64)
         return Fragments(empty, empty, np.zeros((0, 3)), np.zeros(0))
     t, pixel, lam = (np.concatenate(p) for p in zip(*parts))
     tri = live[t]
     # Undo the on-screen reordering so lam refers to the triangle's own corners.
-    lam = np.take_along_axis(lam, np.argsort(order[tri], axis=1), 1)
+    swapped = flip[tri]
+    lam[swapped] = lam[swapped][:, [0, 2, 1]]
     inv_w = 1.0 / clip[tri, :, 3]
     depth = np.einsum("ij,ij->i", lam, clip[tri, :, 2] * inv_w) / np.einsum("ij,ij->i", lam, inv_w)
     return Fragments(pixel, tri, lam, depth)

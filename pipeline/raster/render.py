@@ -48,7 +48,6 @@ class GBuffer:
     bary: np.ndarray  # (len(hit), 3) its barycentrics
     far: np.ndarray  # (P,) distance along the view ray to the opaque surface (inf: none)
     layers: tuple  # (pixel, distance, tri, bary, t) of transparent samples, front to back per pixel
-    rays: tuple  # origin, direction, distance per unit depth, per pixel
 
 
 def gbuffer(scene, width, height):
@@ -60,24 +59,28 @@ def gbuffer(scene, width, height):
     frags = rasterize(clip, width, height)
     t = alphas(soup, tri[frags.tri])
     winner = _nearest_opaque(frags, t >= 1.0, n_pixels)
-    rays = pixel_rays(scene.camera, width, height, np.arange(n_pixels))
     hit = np.flatnonzero(winner >= 0)
     far = np.full(n_pixels, np.inf)
-    far[hit] = frags.depth[winner[hit]] * rays[2][hit]
-    dist = frags.depth * rays[2][frags.pixel]
-    layer = np.flatnonzero((t < 1.0) & (dist < far[frags.pixel]))
-    layer = layer[np.lexsort((dist[layer], frags.pixel[layer]))]
+    far[hit] = frags.depth[winner[hit]] * pixel_rays(scene.camera, width, height, hit)[2]
+    layer = np.flatnonzero(t < 1.0)
+    dist = frags.depth[layer] * pixel_rays(scene.camera, width, height, frags.pixel[layer])[2]
+    front = dist < far[frags.pixel[layer]]
+    layer, dist = layer[front], dist[front]
+    order = np.lexsort((dist, frags.pixel[layer]))
+    layer, dist = layer[order], dist[order]
     opaque_tri, opaque_bary = _samples(frags, clip, bary, tri, soup, winner[hit])
     layer_tri, layer_bary = _samples(frags, clip, bary, tri, soup, layer)
-    layers = (frags.pixel[layer], dist[layer], layer_tri, layer_bary, t[layer])
-    return GBuffer(soup, hit, opaque_tri, opaque_bary, far, layers, rays)
+    layers = (frags.pixel[layer], dist, layer_tri, layer_bary, t[layer])
+    return GBuffer(soup, hit, opaque_tri, opaque_bary, far, layers)
 
 
 def render_samples(scene, width, height):
     """Render at exactly width × height samples: premultiplied rgb (P, 3) and alpha (P,)."""
     n_pixels = width * height
     r = scene.render
-    rgb = np.zeros((n_pixels, 3)) if r.transparent else np.tile(np.asarray(r.background, float), (n_pixels, 1))
+    rgb = np.zeros((n_pixels, 3))
+    if not r.transparent:
+        rgb[:] = r.background
     alpha = np.zeros(n_pixels) if r.transparent else np.ones(n_pixels)
     g = gbuffer(scene, width, height)
     rgb[g.hit] = shade(scene, g.soup, g.tri, g.bary)
@@ -85,7 +88,8 @@ def render_samples(scene, width, height):
     pixel, dist, tri, bary, t = g.layers
     layers = (pixel, dist, shade(scene, g.soup, tri, bary), t)
     halos = [light for light in scene.lights if light.halo is not None and light.type != "sun"]
-    return composite(rgb, alpha, g.far, layers, halos, g.rays)
+    rays = pixel_rays(scene.camera, width, height, np.arange(n_pixels)) if halos else None
+    return composite(rgb, alpha, g.far, layers, halos, rays)
 
 
 def render(scene):

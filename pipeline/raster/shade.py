@@ -43,8 +43,10 @@ def _shade_material(scene, soup, m, tri, bary):
 
 def shade(scene, soup, tri, bary):
     """Colours (n, 3) of samples on triangles `tri` at barycentrics `bary` (n, 3)."""
-    color = np.empty((len(tri), 3))
     material = soup.material[tri]
+    if len(soup.materials) == 1:
+        return _shade_material(scene, soup, 0, tri, bary)
+    color = np.empty((len(tri), 3))
     order = np.argsort(material, kind="stable")
     bounds = np.flatnonzero(np.diff(material[order])) + 1
     for group in np.split(order, bounds):
