@@ -14,31 +14,14 @@ class NumpyOps:
     """Evaluate a formula on arrays."""
 
     # scalars (Math node)
-    @staticmethod
-    def add(a, b):
-        return np.add(a, b)
-
-    @staticmethod
-    def sub(a, b):
-        return np.subtract(a, b)
-
-    @staticmethod
-    def mul(a, b):
-        return np.multiply(a, b)
+    add, sub, mul = staticmethod(np.add), staticmethod(np.subtract), staticmethod(np.multiply)
+    maximum, minimum, cos = staticmethod(np.maximum), staticmethod(np.minimum), staticmethod(np.cos)
 
     @staticmethod
     def div(a, b):
         b = np.asarray(b, dtype=float)
         safe = np.where(b == 0.0, 1.0, b)
         return np.where(b == 0.0, 0.0, np.divide(a, safe))
-
-    @staticmethod
-    def maximum(a, b):
-        return np.maximum(a, b)
-
-    @staticmethod
-    def minimum(a, b):
-        return np.minimum(a, b)
 
     @staticmethod
     def power(a, b):
@@ -49,22 +32,8 @@ class NumpyOps:
     def greater(a, b):
         return (np.asarray(a) > b).astype(float)
 
-    @staticmethod
-    def cos(a):
-        return np.cos(a)
-
-    # vectors (Vector Math node)
-    @staticmethod
-    def vadd(a, b):
-        return np.add(a, b)
-
-    @staticmethod
-    def vsub(a, b):
-        return np.subtract(a, b)
-
-    @staticmethod
-    def vmul(a, b):
-        return np.multiply(a, b)
+    # vectors (Vector Math node): element-wise, the same arithmetic on (..., 3) arrays
+    vadd, vsub, vmul = add, sub, mul
 
     @staticmethod
     def scale(v, s):

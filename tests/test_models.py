@@ -90,3 +90,10 @@ def test_terms_isolate_specular():
 def test_transparency_blend():
     np.testing.assert_allclose(models.transparency(o, np.array(0.25), np.array([1.0, 0, 0]), np.array([0, 0, 1.0])),
                                [0.25, 0, 0.75])
+
+
+def test_numpy_ops_follow_blender_node_semantics():
+    # Blender's Math node: x / 0 = 0, and a negative base to a power gives 0; Vector Math: normalize(0) = 0.
+    np.testing.assert_array_equal(o.div(np.array([1.0, 2.0]), np.array([0.0, 4.0])), [0.0, 0.5])
+    np.testing.assert_array_equal(o.power(np.array([-2.0, 0.0, 4.0]), 0.5), [0.0, 0.0, 2.0])
+    np.testing.assert_allclose(o.normalize(np.array([[0.0, 0, 0], [0, 3.0, 4]])), [[0, 0, 0], [0, 0.6, 0.8]])
