@@ -68,6 +68,8 @@ def validate_light(light):
         if not (0 < light.spot_angle <= np.pi / 2):
             _fail(where, "spot_angle", f"half-angle must be in (0, 90] degrees (got {np.degrees(light.spot_angle):g})")
         _non_negative(where, "spot_exponent", light.spot_exponent, ())
+    if light.halo is not None and light.type == "sun":
+        _fail(where, "halo", "a sun light is infinitely far away and has no halo sphere")
     if light.halo is not None:
         _positive(where, "halo.radius", light.halo.radius)
         _non_negative(where, "halo.strength", light.halo.strength, ())

@@ -89,6 +89,8 @@ def test_recipe_keys_map_onto_the_scene_model(tmp_path):
     ("[[lights]]\nattenuation = [0, 0, 0]", "light 'light0': attenuation: k_c, k_l and k_q cannot all be 0"),
     ("[camera]\nposition = [0, 0, 0]\nlook_at = [0, 0, 0]", "camera.look_at: coincides"),
     ("[camera]\nclip = [1.0, 0.5]", "camera: clip_end: must exceed clip_start"),
+    ("[[lights]]\ntype = 'sun'\nhalo = { radius = 1.0 }", "light 'light0': halo: a sun light"),
+    ("[[objects]]\nscale = [0, 1, 1]", "object 'object0': matrix: zero scale"),
 ])
 def test_bad_recipes_name_the_file_and_the_key(tmp_path, text, message):
     path = write(tmp_path, text)

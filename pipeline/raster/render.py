@@ -87,7 +87,7 @@ def render_samples(scene, width, height):
     alpha[g.hit] = 1.0
     pixel, dist, tri, bary, t = g.layers
     layers = (pixel, dist, shade(scene, g.soup, tri, bary), t)
-    halos = [light for light in scene.lights if light.halo is not None and light.type != "sun"]
+    halos = [light for light in scene.lights if light.halo is not None]
     rays = pixel_rays(scene.camera, width, height, np.arange(n_pixels)) if halos else None
     return composite(rgb, alpha, g.far, layers, halos, rays)
 
