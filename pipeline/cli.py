@@ -49,9 +49,8 @@ def parser():
 def main(argv=None):
     from .meshes.files import MeshFileError
     from .recipe import RecipeError
-    from .scene import SceneError
-
     from .platform import keep_freed_memory
+    from .scene import SceneError
 
     args = parser().parse_args(argv)
     keep_freed_memory()

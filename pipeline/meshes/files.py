@@ -35,9 +35,6 @@ def read_obj(path):
     # Every corner is v, v/vt, v//vn or v/vt/vn: pad each to three slots.
     try:
         parts = np.array([(c.split("/") + ["", ""])[:3] for c in " ".join(faces).split()])
-    except ValueError:
-        raise MeshFileError(f"{path}: malformed 'f' line") from None
-    try:
         idx = np.where(parts == "", "0", parts).astype(np.int64)
     except ValueError:
         raise MeshFileError(f"{path}: malformed 'f' line") from None

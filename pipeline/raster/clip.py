@@ -64,16 +64,16 @@ def clip_triangles(clip, camera, width, height):
     tri = np.arange(len(clip))
     bary = np.broadcast_to(np.eye(3), (len(clip), 3, 3))
     all_planes = planes(camera, width, height)
-    coeffs_all = np.stack([c for c, _ in all_planes], 1)
-    outside = (clip @ coeffs_all + np.array([k for _, k in all_planes]) < 0).any(1)  # (T, planes)
-    if not outside.any():
-        return clip, bary, tri
-    for coeffs, const in all_planes:
-        dist = clip @ coeffs + const
+    coeffs = np.stack([c for c, _ in all_planes], 1)
+    consts = np.array([k for _, k in all_planes])
+    # Pieces of a clipped triangle lie inside it, so only planes the input crosses can cut anything.
+    crossed = (clip @ coeffs + consts < 0).any(axis=(0, 1))
+    for k in np.flatnonzero(crossed):
+        dist = clip @ coeffs[:, k] + consts[k]
         crossing = (dist < 0).any(1)
-        if not crossing.any():
+        if not crossing.any():  # what crossed was already cut away by an earlier plane
             continue
-        c, b, t = clip_against(clip[crossing], bary[crossing], tri[crossing], coeffs, const)
+        c, b, t = clip_against(clip[crossing], bary[crossing], tri[crossing], coeffs[:, k], consts[k])
         keep = ~crossing
         clip = np.concatenate([clip[keep], c])
         bary = np.concatenate([bary[keep], b])

@@ -65,29 +65,26 @@ def facet_centroids(mesh):
     return np.stack([np.bincount(fv[:, 0], mesh.positions[fv[:, 1], k]) for k in range(3)], 1) / n[:, None]
 
 
-def mesh_normals(mesh):
-    """(facet normals, per-corner normals), computed once per mesh: the arrays of a Mesh are not
-    changed once it has been rendered (Blender caches its mesh normals the same way)."""
-    cached = mesh.__dict__.get("_normals")
-    if cached is None:
-        facet_n = facet_normals(mesh)
-        corner_n = mesh.normals if mesh.normals is not None else vertex_normals(mesh, facet_n)[mesh.triangles]
-        cached = mesh.__dict__["_normals"] = (facet_n, corner_n)
-    return cached
+def _cached(mesh, name, compute):
+    """Mesh-derived data computed once per mesh: the arrays of a Mesh are not changed once it has
+    been rendered (Blender caches its mesh normals the same way)."""
+    if name not in mesh.__dict__:
+        mesh.__dict__[name] = compute(mesh)
+    return mesh.__dict__[name]
 
 
-def mesh_centroids(mesh):
-    cached = mesh.__dict__.get("_centroids")
-    if cached is None:
-        cached = mesh.__dict__["_centroids"] = facet_centroids(mesh)
-    return cached
+def _normals(mesh):
+    """(facet normals, per-corner normals): the mesh's own corner normals, or vertex normals."""
+    facet_n = facet_normals(mesh)
+    corner_n = mesh.normals if mesh.normals is not None else vertex_normals(mesh, facet_n)[mesh.triangles]
+    return facet_n, corner_n
 
 
 def _object_soup(obj, camera):
     mesh = obj.mesh
     m3, shift = obj.matrix[:3, :3], obj.matrix[:3, 3]
     normal_matrix = np.linalg.inv(m3)  # row vectors: n_world = n_object · M⁻¹
-    facet_n, corner_n = mesh_normals(mesh)
+    facet_n, corner_n = _cached(mesh, "_normals", _normals)
     positions = mesh.positions[mesh.triangles] @ m3.T + shift
     geometric = np.cross(positions[:, 1] - positions[:, 0], positions[:, 2] - positions[:, 0])
     geometric *= np.sign(np.linalg.det(m3))  # a mirroring transform reverses the winding
@@ -99,7 +96,7 @@ def _object_soup(obj, camera):
                               np.broadcast_to(towards_viewer, positions[:, 0].shape)) < 0, -1.0, 1.0)
     corner_world = _unit(corner_n @ normal_matrix) * side[:, None, None]
     facet_world = _unit(facet_n @ normal_matrix)[mesh.polygons] * side[:, None]
-    centroids = (mesh_centroids(mesh) @ m3.T + shift)[mesh.polygons] if obj.shading == "flat" else None
+    centroids = (_cached(mesh, "_centroids", facet_centroids) @ m3.T + shift)[mesh.polygons] if obj.shading == "flat" else None
     return positions, corner_world, facet_world, centroids
 
 

@@ -6,14 +6,11 @@ whose edge normal points to +x (or +y when the edge is horizontal): no cracks, n
 Pixel centres are at +0.5; row 0 is the top of the image.
 """
 
-import os
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 
 SUBPIXEL = 4096  # 1/4096 pixel: positions snap by at most 1/8192 pixel
-THREADS = min(4, os.cpu_count() or 1)
 CANDIDATES_PER_CHUNK = 1 << 20  # bounds memory and keeps temporaries in cache-friendly sizes
 
 
@@ -99,9 +96,8 @@ def rasterize(clip, width, height):
     live = np.flatnonzero((area > 0) & (nx > 0) & (ny > 0))
     e0, sa, sb, bias = _edges(X[live], Y[live], i0[live], j0[live])
     i0, j0, nx, ny, area = i0[live], j0[live], nx[live], ny[live], area[live]
-    run = lambda sel: _chunk_fragments(sel, nx, ny, i0, j0, e0, sa, sb, bias, area, width)
-    with ThreadPoolExecutor(THREADS) as pool:  # NumPy releases the GIL inside each operation
-        parts = list(pool.map(run, [sel for sel in _chunks(nx * ny) if len(sel)]))
+    parts = [_chunk_fragments(sel, nx, ny, i0, j0, e0, sa, sb, bias, area, width)
+             for sel in _chunks(nx * ny) if len(sel)]
     if not parts:
         empty = np.zeros(0, np.int64)
         return Fragments(empty, empty, np.zeros((0, 3)), np.zeros(0))
