@@ -1,19 +1,31 @@
-"""Blender UI of the extension: properties, operators, panels and the render engine.
+"""Blender UI of the extension: views on Ombrage data, operators, panels and the render engine.
 
-Only UI lives here; everything it shows is computed in `pipeline`. The panels, operators and the
-NumPy render engine are the Blender-extension milestone; this package is where they register.
+Only UI lives here; what it shows and changes is computed in `pipeline.blender`.
 """
 
 import bpy
 
-CLASSES: tuple[type, ...] = ()
+from ..pipeline.blender import properties, sync
+from . import engine, operators, panels, views
+
+CLASSES = (*operators.CLASSES, *panels.CLASSES, engine.OmbrageRenderEngine)
 
 
 def register():
+    properties.register()
+    views.register()
     for cls in CLASSES:
         bpy.utils.register_class(cls)
+    operators.register()
+    engine.register()
+    sync.register_handlers()
 
 
 def unregister():
+    sync.unregister_handlers()
+    engine.unregister()
+    operators.unregister()
     for cls in reversed(CLASSES):
         bpy.utils.unregister_class(cls)
+    views.unregister()
+    properties.unregister()

@@ -76,17 +76,43 @@ def light_intensity(o, light):
     return o.scale(light.color, light.intensity)
 
 
-def incidence(o, light, P):
+# The inputs each kind of light needs (§5.7): suns have no position and no attenuation.
+LIGHT_INPUTS = {
+    "sun": ("direction", "I_l"),
+    "point": ("position", "I_l", "k_c", "k_l", "k_q"),
+    "spot": ("position", "direction", "I_l", "k_c", "k_l", "k_q", "half_angle", "p"),
+}
+
+
+def light_inputs(o, light):
+    """A light's course parameters by name, those its kind uses (LIGHT_INPUTS)."""
+    k_c, k_l, k_q = light.attenuation
+    values = dict(position=light.position, direction=light.direction, I_l=light_intensity(o, light),
+                  k_c=k_c, k_l=k_l, k_q=k_q, half_angle=light.spot_angle, p=light.spot_exponent)
+    return {name: values[name] for name in LIGHT_INPUTS[light.type]}
+
+
+def incidence(o, kind, P, position=None, direction=None, k_c=1.0, k_l=0.0, k_q=0.0, half_angle=0.0, p=1.0):
     """(L, F·S) at points P for a point, spot or sun light (§5.7; suns are unattenuated)."""
-    if light.type == "sun":
-        return o.normalize(o.scale(light.direction, -1.0)), 1.0
-    to_light = o.vsub(light.position, P)
+    if kind == "sun":
+        return o.normalize(o.scale(direction, -1.0)), 1.0
+    to_light = o.vsub(position, P)
     L = o.normalize(to_light)
-    factor = attenuation(o, o.length(to_light), *light.attenuation)
-    if light.type == "spot":
-        D = o.normalize(light.direction)
-        factor = o.mul(factor, spot(o, L, D, light.spot_angle, light.spot_exponent))
+    factor = attenuation(o, o.length(to_light), k_c, k_l, k_q)
+    if kind == "spot":
+        factor = o.mul(factor, spot(o, L, o.normalize(direction), half_angle, p))
     return L, factor
+
+
+def light_contribution(o, terms, law, kind, P, N, V, p_d, p_s, n, I_l, **light):
+    """§5.4–§5.7 one light's term: F·S·(p_d·I_l·max(0, N·L) + p_s·I_l·spec)."""
+    L, factor = incidence(o, kind, P, **light)
+    lit = (0.0, 0.0, 0.0)
+    if terms.diffuse:
+        lit = o.vadd(lit, o.scale(o.vmul(p_d, I_l), lambert(o, N, L)))
+    if terms.specular:
+        lit = o.vadd(lit, o.scale(o.vmul(p_s, I_l), SPECULAR[law](o, N, L, V, n)))
+    return o.scale(lit, factor)
 
 
 def illumination(o, terms, law, material, I_a, lights, P, N, V):
@@ -97,16 +123,24 @@ def illumination(o, terms, law, material, I_a, lights, P, N, V):
     if not (terms.diffuse or terms.specular):
         return I
     for light in lights:
-        L, factor = incidence(o, light, P)
-        I_l = light_intensity(o, light)
-        lit = (0.0, 0.0, 0.0)
-        if terms.diffuse:
-            lit = o.vadd(lit, o.scale(o.vmul(material.diffuse, I_l), lambert(o, N, L)))
-        if terms.specular:
-            spec = SPECULAR[law](o, N, L, V, material.shininess)
-            lit = o.vadd(lit, o.scale(o.vmul(material.specular, I_l), spec))
-        I = o.vadd(I, o.scale(lit, factor))
+        # A light's term is a unit of its own: the node back-end makes it a reusable node group.
+        inputs = dict(P=P, N=N, V=V, p_d=material.diffuse, p_s=material.specular, n=material.shininess,
+                      **light_inputs(o, light))
+        I = o.vadd(I, o.subgroup(light_contribution, (terms, law, light.type), inputs))
     return I
+
+
+def view_vector(o, eye, backward, orthographic, P):
+    """§4 V, the unit vector from P towards the viewer: towards the eye, or along the camera's
+    backward axis for an orthographic camera (`orthographic` 1, else 0)."""
+    towards_eye = o.scale(o.normalize(o.vsub(eye, P)), o.sub(1.0, orthographic))
+    return o.vadd(towards_eye, o.scale(o.normalize(backward), orthographic))
+
+
+def facing(o, N, N_g, V):
+    """N turned to the viewer's side of the surface whose geometric normal is N_g: a surface seen
+    from behind is lit on that side, as Cycles does."""
+    return o.scale(N, o.sub(1.0, o.mul(o.greater(0.0, o.dot(N_g, V)), 2.0)))
 
 
 def transparency(o, t, front, behind):

@@ -53,4 +53,9 @@ class NumpyOps:
         return NumpyOps.scale(v, NumpyOps.div(1.0, n))
 
 
+    # a unit of a formula (one light's term): evaluated in place here, a node group in the node back-end
+    def subgroup(self, fn, static, inputs):
+        return fn(self, *static, **inputs)
+
+
 numpy_ops = NumpyOps()

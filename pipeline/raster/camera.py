@@ -6,6 +6,9 @@ camera's −Z and w the perspective divisor (w = d for perspective, 1 for orthog
 
 import numpy as np
 
+from .. import models
+from ..ops import numpy_ops
+
 
 def frustum(camera, width, height):
     """(sx, sy, cx, cy): half-extents of the image at unit depth (or in units, orthographic) and
@@ -31,11 +34,9 @@ def to_clip(camera, width, height, points):
 
 def view_vectors(camera, points):
     """V: unit vectors from world points towards the viewer."""
-    if camera.projection == "orthographic":
-        z = camera.matrix[:3, 2]
-        return np.broadcast_to(z / np.linalg.norm(z), np.shape(points)).copy()
-    v = camera.position - points
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+    orthographic = float(camera.projection == "orthographic")
+    V = models.view_vector(numpy_ops, camera.position, camera.matrix[:3, 2], orthographic, points)
+    return np.broadcast_to(V, np.shape(points))
 
 
 def pixel_rays(camera, width, height, pixels):

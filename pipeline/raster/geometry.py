@@ -10,6 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import models
+from ..ops import numpy_ops
 from ..scene import SHADING_MODES
 
 
@@ -92,10 +94,10 @@ def _object_soup(obj, camera):
         towards_viewer = camera.position - positions[:, 0]
     else:
         towards_viewer = camera.matrix[:3, 2]
-    side = np.where(np.einsum("ij,ij->i", np.broadcast_to(geometric, positions[:, 0].shape),
-                              np.broadcast_to(towards_viewer, positions[:, 0].shape)) < 0, -1.0, 1.0)
-    corner_world = _unit(corner_n @ normal_matrix) * side[:, None, None]
-    facet_world = _unit(facet_n @ normal_matrix)[mesh.polygons] * side[:, None]
+    corner_world = models.facing(numpy_ops, _unit(corner_n @ normal_matrix), geometric[:, None],
+                                 np.expand_dims(towards_viewer, -2))
+    facet_world = models.facing(numpy_ops, _unit(facet_n @ normal_matrix)[mesh.polygons], geometric,
+                                towards_viewer)
     centroids = (_cached(mesh, "_centroids", facet_centroids) @ m3.T + shift)[mesh.polygons] if obj.shading == "flat" else None
     return positions, corner_world, facet_world, centroids
 

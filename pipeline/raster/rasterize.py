@@ -3,7 +3,9 @@
 Screen positions are snapped to 1/4096 pixel and edge functions evaluated in int64, so two
 triangles sharing an edge agree exactly on it; a centre on the edge belongs to the one triangle
 whose edge normal points to +x (or +y when the edge is horizontal): no cracks, no double coverage.
-Pixel centres are at +0.5; row 0 is the top of the image.
+Pixel centres are at +0.5; row 0 is the top of the image. Coverage uses the snapped positions;
+barycentrics are computed from the exact ones, so interpolated values move continuously with the
+vertices (a vertex nudged across a snapping step does not shift them by 1/4096 pixel).
 """
 
 from dataclasses import dataclass
@@ -31,9 +33,18 @@ def _setup(clip, width, height):
     Y = np.rint(y * SUBPIXEL).astype(np.int64)
     area = (X[:, 1] - X[:, 0]) * (Y[:, 2] - Y[:, 0]) - (X[:, 2] - X[:, 0]) * (Y[:, 1] - Y[:, 0])
     flip = area < 0
-    X[flip] = X[flip][:, [0, 2, 1]]
-    Y[flip] = Y[flip][:, [0, 2, 1]]
-    return X, Y, np.abs(area), flip
+    for a in (X, Y, x, y):
+        a[flip] = a[flip][:, [0, 2, 1]]
+    return X, Y, np.abs(area), flip, _planes(x, y)
+
+
+def _planes(x, y):
+    """Per corner i, (A, B, C) with λ_i = A·x + B·y + C at screen point (x, y), from the exact
+    (unsnapped) corners."""
+    x1, y1, x2, y2 = np.roll(x, -1, 1), np.roll(y, -1, 1), np.roll(x, -2, 1), np.roll(y, -2, 1)
+    area = (x[:, 1] - x[:, 0]) * (y[:, 2] - y[:, 0]) - (x[:, 2] - x[:, 0]) * (y[:, 1] - y[:, 0])
+    inv = np.divide(1.0, area, out=np.zeros_like(area), where=area != 0)[:, None]
+    return np.stack([(y1 - y2) * inv, (x2 - x1) * inv, (x1 * y2 - x2 * y1) * inv], -1)
 
 
 def _min3(a):
@@ -63,10 +74,10 @@ def _edges(X, Y, i0, j0):
     px = (i0 * SUBPIXEL + SUBPIXEL // 2)[:, None]
     py = (j0 * SUBPIXEL + SUBPIXEL // 2)[:, None]
     e0 = a * (px - X1) + b * (py - Y1) - (~owner)
-    return e0, a * SUBPIXEL, b * SUBPIXEL, (~owner).astype(np.int64)
+    return e0, a * SUBPIXEL, b * SUBPIXEL
 
 
-def _chunk_fragments(sel, nx, ny, i0, j0, e0, sa, sb, bias, area, width):
+def _chunk_fragments(sel, nx, ny, i0, j0, e0, sa, sb, planes, width):
     counts = nx[sel] * ny[sel]
     starts = np.cumsum(counts) - counts
     local = np.repeat(np.arange(len(sel)), counts)
@@ -78,7 +89,9 @@ def _chunk_fragments(sel, nx, ny, i0, j0, e0, sa, sb, bias, area, width):
     e = [e0[t, i] + sa[t, i] * dx + sb[t, i] * dy for i in range(3)]
     inside = (e[0] >= 0) & (e[1] >= 0) & (e[2] >= 0)
     t, dx, dy = t[inside], dx[inside], dy[inside]
-    lam = np.stack([(e[i][inside] + bias[t, i]) for i in range(3)], 1) / area[t, None].astype(float)
+    px, py = (i0[t] + dx + 0.5)[:, None], (j0[t] + dy + 0.5)[:, None]
+    p = planes[t]
+    lam = p[:, :, 0] * px + p[:, :, 1] * py + p[:, :, 2]
     pixel = (j0[t] + dy) * width + i0[t] + dx
     return t, pixel, lam
 
@@ -91,12 +104,12 @@ def _chunks(counts):
 
 def rasterize(clip, width, height):
     """Fragments of (n, 3, 4) clip-space triangles (after clipping: every w > 0)."""
-    X, Y, area, flip = _setup(clip, width, height)
+    X, Y, area, flip, planes = _setup(clip, width, height)
     i0, j0, nx, ny = _bbox(X, Y, width, height)
     live = np.flatnonzero((area > 0) & (nx > 0) & (ny > 0))
-    e0, sa, sb, bias = _edges(X[live], Y[live], i0[live], j0[live])
-    i0, j0, nx, ny, area = i0[live], j0[live], nx[live], ny[live], area[live]
-    parts = [_chunk_fragments(sel, nx, ny, i0, j0, e0, sa, sb, bias, area, width)
+    e0, sa, sb = _edges(X[live], Y[live], i0[live], j0[live])
+    i0, j0, nx, ny, planes = i0[live], j0[live], nx[live], ny[live], planes[live]
+    parts = [_chunk_fragments(sel, nx, ny, i0, j0, e0, sa, sb, planes, width)
              for sel in _chunks(nx * ny) if len(sel)]
     if not parts:
         empty = np.zeros(0, np.int64)

@@ -1,0 +1,83 @@
+"""Operators: convert a material to an Ombrage material, set objects' shading mode. Both are in
+F3 search, undoable, and leave the user's own nodes, materials and modifiers in place."""
+
+import bpy
+from bpy.props import EnumProperty
+
+from ..pipeline.blender import materials, shading
+from ..pipeline.blender.extract import GEOMETRY_TYPES, ombrage_node
+from .views import MODEL_ITEMS, SHADING_ITEMS
+
+
+class OMBRAGE_OT_convert_material(bpy.types.Operator):
+    """Make the active material an Ombrage material: base colour -> p_d and p_a, specular and
+    roughness -> p_s and n, alpha -> t (its Principled BSDF stays in the node tree)"""
+
+    bl_idname = "ombrage.convert_material"
+    bl_label = "Convert to Ombrage Material"
+    bl_options = {"REGISTER", "UNDO"}
+
+    model: EnumProperty(name="Model", items=MODEL_ITEMS, default="blinn_phong")
+
+    @classmethod
+    def poll(cls, context):
+        return context.object is not None and context.object.type in GEOMETRY_TYPES
+
+    def execute(self, context):
+        obj = context.object
+        material = obj.active_material
+        if material is None:
+            material = bpy.data.materials.new(f"{obj.name} Ombrage")
+            if obj.material_slots:
+                obj.active_material = material
+            else:
+                obj.data.materials.append(material)
+        if ombrage_node(material) is not None:
+            self.report({"INFO"}, f"'{material.name}' already is an Ombrage material")
+            return {"CANCELLED"}
+        materials.convert(material, self.model, context.scene)
+        self.report({"INFO"}, f"'{material.name}' is now an Ombrage material ({self.model})")
+        return {"FINISHED"}
+
+
+class OMBRAGE_OT_set_shading(bpy.types.Operator):
+    """Set the course's shading mode (flat, Gouraud, Phong) of the selected objects"""
+
+    bl_idname = "ombrage.set_shading"
+    bl_label = "Set Shading Mode"
+    bl_options = {"REGISTER", "UNDO"}
+
+    mode: EnumProperty(name="Mode", items=SHADING_ITEMS, default="phong")
+
+    @classmethod
+    def poll(cls, context):
+        return any(o.type in GEOMETRY_TYPES for o in context.selected_objects or [context.object] if o)
+
+    def execute(self, context):
+        targets = [o for o in (context.selected_objects or [context.object]) if o and o.type in GEOMETRY_TYPES]
+        for obj in targets:
+            shading.set_shading(obj, self.mode, context.scene)
+        self.report({"INFO"}, f"{len(targets)} object(s) set to {self.mode} shading")
+        return {"FINISHED"}
+
+
+def object_menu(self, context):
+    self.layout.operator_menu_enum(OMBRAGE_OT_set_shading.bl_idname, "mode", text="Ombrage Shading Mode")
+
+
+def material_menu(self, context):
+    self.layout.operator(OMBRAGE_OT_convert_material.bl_idname)
+
+
+CLASSES = (OMBRAGE_OT_convert_material, OMBRAGE_OT_set_shading)
+MENUS = ((bpy.types.VIEW3D_MT_object, object_menu), (bpy.types.MATERIAL_MT_context_menu, material_menu))
+
+
+def register():
+    for menu, draw in MENUS:
+        menu.append(draw)
+
+
+def unregister():
+    for menu, draw in MENUS:
+        menu.remove(draw)

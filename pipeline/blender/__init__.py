@@ -1,0 +1,1 @@
+"""The only bpy-facing code: node groups, Blender data <-> scene model, Cycles / EEVEE drivers."""

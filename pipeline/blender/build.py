@@ -1,0 +1,86 @@
+"""The scene model -> a Blender scene: meshes, Ombrage materials, lights, camera and world."""
+
+import bpy
+import numpy as np
+from mathutils import Matrix, Vector
+
+from . import materials, properties, shading, sync
+from .mesh import blender_mesh
+
+LIGHT_TYPES = {"point": "POINT", "sun": "SUN", "spot": "SPOT"}
+
+
+def _matrix(m):
+    return Matrix([list(row) for row in np.asarray(m, float)])
+
+
+def _light(bscene, light):
+    data = bpy.data.lights.new(light.name, LIGHT_TYPES[light.type])
+    data.color = tuple(light.color)
+    props = data.ombrage
+    props.intensity, props.attenuation, props.concentration = light.intensity, light.attenuation, light.spot_exponent
+    if light.type == "spot":
+        data.spot_size = 2 * light.spot_angle
+        data.spot_blend = 0.0
+    if light.halo is not None:
+        props.halo, props.halo_radius, props.halo_strength = True, light.halo.radius, light.halo.strength
+    obj = bpy.data.objects.new(light.name, data)
+    rotation = Vector(light.direction).to_track_quat("-Z", "Y")
+    obj.matrix_world = Matrix.Translation(Vector(light.position)) @ rotation.to_matrix().to_4x4()
+    bscene.collection.objects.link(obj)
+
+
+def _camera(bscene, camera):
+    data = bpy.data.cameras.new("Camera")
+    data.type = "ORTHO" if camera.projection == "orthographic" else "PERSP"
+    data.sensor_fit = "AUTO"
+    data.angle = camera.fov
+    data.ortho_scale = camera.ortho_scale
+    data.shift_x, data.shift_y = camera.shift
+    data.clip_start, data.clip_end = camera.clip_start, camera.clip_end
+    obj = bpy.data.objects.new("Camera", data)
+    obj.matrix_world = _matrix(camera.matrix)
+    bscene.collection.objects.link(obj)
+    bscene.camera = obj
+
+
+def _world(bscene, model):
+    world = bscene.world or bpy.data.worlds.new("World")
+    bscene.world = world
+    world.use_nodes = True
+    background = next((n for n in world.node_tree.nodes if n.bl_idname == "ShaderNodeBackground"), None)
+    background = background or world.node_tree.nodes.new("ShaderNodeBackground")
+    background.inputs["Color"].default_value = (*model.render.background, 1.0)
+    background.inputs["Strength"].default_value = 1.0
+    world.color = tuple(model.render.background)
+    world.ombrage.ambient_color = tuple(model.ambient.color)
+    world.ombrage.ambient_intensity = model.ambient.intensity
+
+
+def build_scene(model, bscene=None):
+    """Fill `bscene` (default: the current scene) with the scene model; returns the Blender scene."""
+    properties.register()
+    bscene = bscene or bpy.context.scene
+    r = model.render
+    bscene.render.resolution_x, bscene.render.resolution_y = r.width, r.height
+    bscene.render.resolution_percentage = 100
+    bscene.render.film_transparent = r.transparent
+    _world(bscene, model)
+    _camera(bscene, model.camera)
+    for light in model.lights:
+        _light(bscene, light)
+    made = {}
+    for obj in model.objects:
+        me = blender_mesh(obj.name, obj.mesh)
+        for material in obj.materials:
+            if id(material) not in made:
+                made[id(material)] = materials.new_material(material)
+            me.materials.append(made[id(material)])
+        bobj = bpy.data.objects.new(obj.name, me)
+        bobj.matrix_world = _matrix(obj.matrix)
+        if obj.interpolation != "perspective":
+            bobj["ombrage_interpolation"] = obj.interpolation
+        bscene.collection.objects.link(bobj)
+        shading.set_shading(bobj, obj.shading)
+    sync.sync(bscene)
+    return bscene

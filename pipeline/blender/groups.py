@@ -1,0 +1,196 @@
+"""Ombrage's node groups, every one emitted from `pipeline.models` by the node back-end.
+
+- "Ombrage <Model>" (shader): the material. Its inputs are the material's values (p_a, p_d, p_s,
+  n, emission, t): the one place they live. Phong shading per pixel from the Geometry node, or the
+  flat / Gouraud colour the object's geometry nodes stored; an Emission shader mixed with a
+  Transparent BSDF by t, so Cycles and EEVEE show the course's model and nothing else.
+- "Ombrage <Kind> Light · …" (shader and geometry): one light's contribution.
+- "Ombrage Shading · <object>" (geometry nodes modifier): the same model per face (flat) or per
+  face corner (Gouraud), stored in the colour attribute SHADE_ATTRIBUTE.
+Scene values (lights, I_a, camera) are parameter nodes the sync writes (`pipeline.blender.sync`).
+The builders take `bpy.data.node_groups`; they import no `bpy` themselves.
+"""
+
+from types import SimpleNamespace
+
+from .. import models
+from ..models import MODEL_TERMS, Terms
+from .nodeops import NodeOps, get_or_create
+
+SHADE_ATTRIBUTE = "ombrage_shade"  # the flat / Gouraud colour
+SHADED_FLAG = "ombrage_shaded"  # 1 where that colour exists: a missing attribute reads 0 in both engines
+SHADING_MODIFIER = "Ombrage Shading"
+MODEL_LABELS = {"ambient": "Ambient", "diffuse": "Diffuse", "ambient_diffuse": "Ambient + Diffuse",
+                "phong": "Phong", "blinn_phong": "Blinn-Phong"}
+LAW_LABELS = {"phong": "Phong", "blinn_phong": "Blinn-Phong"}
+TERM_NAMES = ("emission", "ambient", "diffuse", "specular")
+# (scene.Material field, socket name, socket type, default, min, max, tooltip with the course's symbol)
+MATERIAL_INPUTS = (
+    ("ambient", "Ambient", "NodeSocketColor", 0.2, 0.0, 1.0, "p_a: ambient reflection coefficient (§5.1)"),
+    ("diffuse", "Diffuse", "NodeSocketColor", 0.8, 0.0, 1.0, "p_d: diffuse reflection coefficient (§5.2)"),
+    ("specular", "Specular", "NodeSocketColor", 0.5, 0.0, 1.0, "p_s: specular reflection coefficient (§5.5)"),
+    ("shininess", "Shininess", "NodeSocketFloat", 32.0, 0.0, 10000.0, "n: specular exponent (§5.5)"),
+    ("emission", "Emission", "NodeSocketColor", 0.0, 0.0, 1e6, "e: light the surface emits (§5.4)"),
+    ("alpha", "Alpha", "NodeSocketFloat", 1.0, 0.0, 1.0, "t: 1 opaque, 0 fully transparent (§5.8)"),
+)
+LIGHT_DEFAULTS = dict(color=(1.0, 1.0, 1.0), intensity=1.0, position=(0.0, 0.0, 0.0),
+                      direction=(0.0, 0.0, -1.0), spot_angle=0.5, spot_exponent=1.0,
+                      k_c=1.0, k_l=0.0, k_q=0.0)
+
+
+def terms_code(terms):
+    """"E+A+D+S" for the terms switched on."""
+    return "+".join(name[0].upper() for name in TERM_NAMES if getattr(terms, name)) or "none"
+
+
+def parse_terms(code):
+    on = set(code.split("+"))
+    return Terms(**{name: name[0].upper() in on for name in TERM_NAMES})
+
+
+def model_group_name(model, terms, law):
+    name = f"Ombrage {MODEL_LABELS[model]}"
+    if terms != MODEL_TERMS[model]:
+        name += f" [{terms_code(terms)}]"
+    default_law = "phong" if model == "phong" else "blinn_phong"
+    if terms.specular and law != default_law:
+        name += f" ({LAW_LABELS[law]} law)"
+    return name
+
+
+def name_group(fn, static):
+    """Names of subgroups: one light's contribution (`models.light_contribution`)."""
+    terms, law, kind = static
+    parts = [p for p, on in (("Diffuse", terms.diffuse), (f"{LAW_LABELS[law]} Specular", terms.specular)) if on]
+    return f"Ombrage {kind.title()} Light · {' + '.join(parts)}"
+
+
+class Params:
+    """Values a tree reads from the scene: parameter nodes, created on first use, that the sync
+    writes; `source` names where they come from ("light:Key", "slot:0")."""
+
+    def __init__(self, o, source, defaults):
+        self._o, self._source, self._defaults = o, source, defaults
+
+    def __getattr__(self, field):
+        if field.startswith("_"):
+            raise AttributeError(field)
+        value = self._o.param(self._source, field, self._defaults[field])
+        setattr(self, field, value)
+        return value
+
+
+class ParamLight(Params):
+    """A light of kind `kind` as parameter nodes, with the attributes of `scene.Light`."""
+
+    def __init__(self, o, name, kind):
+        super().__init__(o, f"light:{name}", LIGHT_DEFAULTS)
+        self.type = kind
+
+    @property
+    def attenuation(self):
+        return self.k_c, self.k_l, self.k_q
+
+
+MATERIAL_SOCKETS = [
+    (label, "INPUT", kind, {"default_value": (d,) * 3 + (1.0,), "description": tip} if kind == "NodeSocketColor"
+     else {"default_value": d, "min_value": lo, "max_value": hi, "description": tip})
+    for _, label, kind, d, lo, hi, tip in MATERIAL_INPUTS] + [("Shader", "OUTPUT", "NodeSocketShader", {})]
+MATERIAL_DEFAULTS = {field: (d,) * 3 if kind == "NodeSocketColor" else d for field, _, kind, d, *_ in MATERIAL_INPUTS}
+
+
+def _lit(terms, lights):
+    return tuple(lights) if (terms.diffuse or terms.specular) else ()
+
+
+def _ops(tree, node_groups, geometry=False):
+    names = (lambda fn, static: name_group(fn, static) + " (geometry)") if geometry else name_group
+    return NodeOps(tree, node_groups, names)
+
+
+def material_group(node_groups, model, terms, law, lights):
+    """The shader group of a material with this model; `lights` is ((name, kind), …)."""
+    lights = _lit(terms, lights)
+
+    def build(tree):
+        o = _ops(tree, node_groups)
+        given = o.node("NodeGroupInput", column=0).outputs
+        geometry = o.node("ShaderNodeNewGeometry", column=0).outputs
+        material = SimpleNamespace(**{field: given[label] for field, label, *_ in MATERIAL_INPUTS})
+        I = models.illumination(o, terms, law, material, o.param("world", "I_a", (0.0, 0.0, 0.0)),
+                                [ParamLight(o, n, k) for n, k in lights],
+                                geometry["Position"], geometry["Normal"], geometry["Incoming"])
+        # Flat and Gouraud objects carry their colour in an attribute, and the flag says so.
+        stored = o.node("ShaderNodeAttribute", column=0, attribute_name=SHADE_ATTRIBUTE,
+                        attribute_type="GEOMETRY").outputs["Vector"]
+        flag = o.node("ShaderNodeAttribute", column=0, attribute_name=SHADED_FLAG,
+                      attribute_type="GEOMETRY").outputs["Fac"]
+        color = o.vadd(o.scale(I, o.sub(1.0, flag)), o.scale(stored, flag))
+        emission = o.node("ShaderNodeEmission", [("Color", color), ("Strength", 1.0)])
+        transparent = o.node("ShaderNodeBsdfTransparent", column=emission.location.x // 180)
+        mix = o.node("ShaderNodeMixShader", [(0, given["Alpha"]), (1, transparent.outputs[0]),
+                                            (2, emission.outputs[0])])
+        o.node("NodeGroupOutput", [(0, mix.outputs[0])]).is_active_output = True
+
+    name = model_group_name(model, terms, law)
+    tree = get_or_create(node_groups, name, "ShaderNodeTree", repr((model, terms_code(terms), law, lights)),
+                         MATERIAL_SOCKETS, build)
+    tree["ombrage_model"], tree["ombrage_terms"], tree["ombrage_law"] = model, terms_code(terms), law
+    return tree
+
+
+def _world_space(o, mode):
+    """World-space P, N and geometric N_g of the face (flat) or face corner (Gouraud) evaluated."""
+    self_object = o.node("GeometryNodeSelfObject", column=0).outputs[0]
+    matrix = o.node("GeometryNodeObjectInfo", [("Object", self_object)], transform_space="ORIGINAL").outputs["Transform"]
+    inverse = o.node("FunctionNodeInvertMatrix", [("Matrix", matrix)]).outputs["Matrix"]
+    normal_matrix = o.node("FunctionNodeTransposeMatrix", [("Matrix", inverse)]).outputs["Matrix"]
+    normal_node = o.node("GeometryNodeInputNormal", column=0, legacy_corner_normals=False)
+    # "Normal" is the shading normal (custom normals included); "True Normal" the face's own.
+    true_normal = normal_node.outputs["True Normal"]
+    normal = true_normal if mode == "flat" else normal_node.outputs["Normal"]
+    face_normal = true_normal if mode == "flat" else o.node(
+        "GeometryNodeFieldOnDomain", [("Value", true_normal)], domain="FACE", data_type="FLOAT_VECTOR").outputs[0]
+    position = o.node("GeometryNodeInputPosition", column=0).outputs[0]
+
+    def direction(n):
+        return o.normalize(o.node("FunctionNodeTransformDirection", [("Direction", n), ("Transform", normal_matrix)]).outputs[0])
+
+    P = o.node("FunctionNodeTransformPoint", [("Vector", position), ("Transform", matrix)]).outputs[0]
+    return P, direction(normal), direction(face_normal)
+
+
+def shading_group(node_groups, object_name, mode, slots, lights):
+    """The geometry-nodes group storing flat or Gouraud colours; `slots` holds, per material slot,
+    (model, terms, law) of its Ombrage material or None."""
+    lights = tuple(lights)
+
+    def build(tree):
+        o = _ops(tree, node_groups, geometry=True)
+        geometry = o.node("NodeGroupInput", column=0).outputs[0]
+        P, N, N_g = _world_space(o, mode)
+        V = models.view_vector(o, o.param("camera", "eye", (0.0, 0.0, 0.0)),
+                               o.param("camera", "backward", (0.0, 0.0, 1.0)), o.param("camera", "orthographic", 0.0), P)
+        N = models.facing(o, N, N_g, V)
+        geometry = o.node("GeometryNodeStoreNamedAttribute", [("Geometry", geometry), ("Name", SHADED_FLAG),
+                                                              ("Value", 1.0)], data_type="FLOAT", domain="POINT").outputs[0]
+        index = o.node("GeometryNodeInputMaterialIndex", column=0).outputs[0]
+        I_a = o.param("world", "I_a", (0.0, 0.0, 0.0))
+        for slot, variant in enumerate(slots):
+            if variant is None:
+                continue
+            model, terms, law = variant
+            material = Params(o, f"slot:{slot}", MATERIAL_DEFAULTS)
+            I = models.illumination(o, terms, law, material, I_a,
+                                    [ParamLight(o, n, k) for n, k in _lit(terms, lights)], P, N, V)
+            selected = o.node("ShaderNodeMath", [(0, index), (1, slot), (2, 0.5)], operation="COMPARE").outputs[0]
+            geometry = o.node("GeometryNodeStoreNamedAttribute", [("Geometry", geometry), ("Name", SHADE_ATTRIBUTE),
+                                                                  ("Value", I), ("Selection", selected)],
+                              data_type="FLOAT_COLOR", domain="FACE" if mode == "flat" else "CORNER").outputs[0]
+        o.node("NodeGroupOutput", [(0, geometry)]).is_active_output = True
+
+    key = repr((mode, [None if v is None else (v[0], terms_code(v[1]), v[2]) for v in slots], lights))
+    sockets = [("Geometry", "INPUT", "NodeSocketGeometry", {}), ("Geometry", "OUTPUT", "NodeSocketGeometry", {})]
+    tree = get_or_create(node_groups, f"{SHADING_MODIFIER} · {object_name}", "GeometryNodeTree", key, sockets, build)
+    tree["ombrage_shading"] = mode
+    return tree

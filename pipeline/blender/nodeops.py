@@ -1,0 +1,193 @@
+"""The node back-end of the course's formulas: `pipeline.models` emitted as Math / Vector Math nodes.
+
+`NodeOps(tree)` has the methods of `pipeline.ops.NumpyOps`; instead of computing, each one adds a
+node to `tree` (a shader or a geometry node tree: both have these nodes) and returns its output
+socket. Constants fold with NumPy, so a formula applied to constants adds no node. `subgroup`
+makes a unit of a formula its own reusable node group. The tree is passed in: this module
+needs no `bpy` import.
+"""
+
+import hashlib
+from pathlib import Path
+
+import numpy as np
+
+from ..ops import numpy_ops
+
+MATH = {"add": "ADD", "sub": "SUBTRACT", "mul": "MULTIPLY", "div": "DIVIDE", "maximum": "MAXIMUM",
+        "minimum": "MINIMUM", "power": "POWER", "greater": "GREATER_THAN", "cos": "COSINE"}
+VECTOR_MATH = {"vadd": "ADD", "vsub": "SUBTRACT", "vmul": "MULTIPLY"}
+GROUP_NODE = {"ShaderNodeTree": "ShaderNodeGroup", "GeometryNodeTree": "GeometryNodeGroup"}
+# Trees built by an older definition are rebuilt: the stamp is a hash of the code that emits them.
+_SOURCES = ("models.py", "ops.py", "blender/nodeops.py", "blender/groups.py")
+VERSION = hashlib.sha1(b"".join((Path(__file__).parents[1] / s).read_bytes() for s in _SOURCES)).hexdigest()[:12]
+COLUMN, ROW = 180, 160
+
+
+def is_socket(x):
+    return hasattr(x, "is_linked")
+
+
+def is_vector(x):
+    if is_socket(x):
+        return x.type in ("VECTOR", "RGBA")
+    return np.ndim(x) == 1
+
+
+def constant(x):
+    """A folded value as a socket's default_value takes it."""
+    if isinstance(x, str):
+        return x
+    return tuple(float(v) for v in x) if np.ndim(x) == 1 else float(x)
+
+
+def set_input(tree, socket, value):
+    """Link a socket to `socket`, or set it to a constant (colours take an alpha of 1)."""
+    if is_socket(value):
+        tree.links.new(value, socket)
+    elif socket.type == "RGBA":
+        socket.default_value = (*constant(value), 1.0)
+    else:
+        socket.default_value = constant(value)
+
+
+def _interface(tree):
+    return [(item.name, item.in_out, item.socket_type) for item in tree.interface.items_tree
+            if item.item_type == "SOCKET"]
+
+
+def get_or_create(node_groups, name, tree_type, key, sockets, build):
+    """The node group `name`, rebuilt in place (users kept, no `.001` copy) unless it was built by
+    this VERSION for the same `key`. `sockets` is its interface, ((name, in_out, socket_type,
+    {property: value}), …), kept when unchanged so group nodes keep their input values;
+    `build(tree)` adds the nodes."""
+    tree = node_groups.get(name)
+    if tree is not None and tree.bl_idname == tree_type:
+        if tree.get("ombrage_version") == VERSION and tree.get("ombrage_key") == key:
+            return tree
+        tree.nodes.clear()
+    else:
+        tree = node_groups.new(name, tree_type)
+    if _interface(tree) != [s[:3] for s in sockets]:
+        tree.interface.clear()
+        for socket_name, in_out, socket_type, props in sockets:
+            item = tree.interface.new_socket(socket_name, in_out=in_out, socket_type=socket_type)
+            for prop, value in props.items():
+                setattr(item, prop, value)
+    build(tree)
+    tree["ombrage_version"], tree["ombrage_key"] = VERSION, key
+    return tree
+
+
+class NodeOps:
+    """Emit a formula into `tree`. `name_group(fn, static)` names the node group of a subgroup."""
+
+    def __init__(self, tree, node_groups, name_group):
+        self.tree, self.node_groups, self.name_group = tree, node_groups, name_group
+        self._rows = {}  # column -> nodes placed in it, for a readable layout
+
+    # building blocks
+    def node(self, idname, inputs=(), column=None, **props):
+        """Add a node with properties `props`, its inputs (index or name -> value) set, placed one
+        column to the right of what feeds it."""
+        inputs = list(inputs)
+        n = self.tree.nodes.new(idname)
+        for key, value in props.items():
+            setattr(n, key, value)
+        for key, value in inputs:
+            set_input(self.tree, n.inputs[key], value)
+        if column is None:
+            feeding = [v.node.location.x // COLUMN + 1 for _, v in inputs if is_socket(v)]
+            column = int(max(feeding, default=0))
+        row = self._rows.get(column, 0)
+        self._rows[column] = row + 1
+        n.location = (column * COLUMN, -row * ROW)
+        return n
+
+    def param(self, source, field, default):
+        """A value the scene provides (a light's position, I_a …), written later by the sync."""
+        if np.ndim(default) == 1:
+            n = self.node("ShaderNodeCombineXYZ", list(enumerate(default)), column=0)
+            out = n.outputs[0]
+        else:
+            n = self.node("ShaderNodeValue", column=0)
+            n.outputs[0].default_value = float(default)
+            out = n.outputs[0]
+        n.label = f"{source} {field}".strip()
+        n["ombrage_source"], n["ombrage_field"] = source, field
+        return out
+
+    def _math(self, name, *args):
+        if not any(map(is_socket, args)):
+            return getattr(numpy_ops, name)(*args)
+        return self.node("ShaderNodeMath", enumerate(args), operation=MATH[name]).outputs[0]
+
+    def _vector_math(self, operation, args, output=0, scale=None):
+        inputs = list(enumerate(args)) + ([(3, scale)] if scale is not None else [])
+        return self.node("ShaderNodeVectorMath", inputs, operation=operation).outputs[output]
+
+    # scalars (Math node)
+    def add(self, a, b): return self._math("add", a, b)
+    def sub(self, a, b): return self._math("sub", a, b)
+    def mul(self, a, b): return self._math("mul", a, b)
+    def div(self, a, b): return self._math("div", a, b)
+    def maximum(self, a, b): return self._math("maximum", a, b)
+    def minimum(self, a, b): return self._math("minimum", a, b)
+    def power(self, a, b): return self._math("power", a, b)
+    def greater(self, a, b): return self._math("greater", a, b)
+    def cos(self, a): return self._math("cos", a)
+
+    # vectors (Vector Math node)
+    def _vector(self, name, a, b):
+        if not (is_socket(a) or is_socket(b)):
+            return getattr(numpy_ops, name)(a, b)
+        if name == "vadd":  # adding a constant zero (an absent term) adds no node
+            for x, y in ((a, b), (b, a)):
+                if not is_socket(x) and not np.any(x):
+                    return y
+        return self._vector_math(VECTOR_MATH[name], (a, b))
+
+    def vadd(self, a, b): return self._vector("vadd", a, b)
+    def vsub(self, a, b): return self._vector("vsub", a, b)
+    def vmul(self, a, b): return self._vector("vmul", a, b)
+
+    def scale(self, v, s):
+        if not (is_socket(v) or is_socket(s)):
+            return numpy_ops.scale(v, s)
+        if not is_socket(s) and float(s) == 1.0:
+            return v
+        return self._vector_math("SCALE", (v,), scale=s)
+
+    def dot(self, a, b):
+        if not (is_socket(a) or is_socket(b)):
+            return numpy_ops.dot(a, b)
+        return self._vector_math("DOT_PRODUCT", (a, b), output="Value")
+
+    def length(self, v):
+        return numpy_ops.length(v) if not is_socket(v) else self._vector_math("LENGTH", (v,), output="Value")
+
+    def normalize(self, v):
+        return numpy_ops.normalize(v) if not is_socket(v) else self._vector_math("NORMALIZE", (v,))
+
+    def subgroup(self, fn, static, inputs):
+        """fn(ops, *static, **inputs) as a node group of its own, one group per `static`."""
+        name = self.name_group(fn, static)
+        kind = self.tree.bl_idname
+
+        sockets = [(key, "INPUT", "NodeSocketVector" if is_vector(value) else "NodeSocketFloat", {})
+                   for key, value in inputs.items()] + [("I", "OUTPUT", "NodeSocketVector", {})]
+
+        def build(tree):
+            inner = NodeOps(tree, self.node_groups, self.name_group)
+            group_in = inner.node("NodeGroupInput", column=0)
+            result = fn(inner, *static, **{key: group_in.outputs[key] for key in inputs})
+            out = inner.node("NodeGroupOutput", [(0, result)])
+            out.is_active_output = True
+
+        tree = get_or_create(self.node_groups, name, kind, "", sockets, build)
+        n = self.node(GROUP_NODE[kind], node_tree=tree)
+        for key, value in inputs.items():
+            set_input(self.tree, n.inputs[key], value)
+        column = max([v.node.location.x // COLUMN + 1 for v in inputs.values() if is_socket(v)], default=0)
+        n.location.x = column * COLUMN
+        return n.outputs[0]

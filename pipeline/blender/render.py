@@ -1,0 +1,59 @@
+"""Cycles and EEVEE renders that compare pixel by pixel with the NumPy engine (DESIGN.md §4):
+one sample at the pixel centre, the Standard view, no dither, scene-linear EXR read back."""
+
+import tempfile
+from pathlib import Path
+
+import bpy
+
+from ..imageio import read_image
+from . import properties, sync
+
+ENGINES = ("cycles", "eevee")
+
+
+def engine_id(engine):
+    """Blender's identifier of an engine name; EEVEE is BLENDER_EEVEE_NEXT before Blender 5.0."""
+    if engine == "cycles":
+        return "CYCLES"
+    return "BLENDER_EEVEE" if bpy.app.version >= (5, 0, 0) else "BLENDER_EEVEE_NEXT"
+
+
+def configure(bscene, engine):
+    """Settings under which Cycles / EEVEE sample each pixel once at its centre."""
+    r = bscene.render
+    r.engine = engine_id(engine)
+    view = bscene.view_settings
+    view.view_transform, view.look, view.exposure, view.gamma = "Standard", "None", 0.0, 1.0
+    view.use_curve_mapping = False
+    bscene.display_settings.display_device = "sRGB"
+    r.dither_intensity = 0.0
+    r.use_persistent_data = False
+    if engine == "cycles":
+        c = bscene.cycles
+        c.device = "CPU"
+        c.samples, c.use_adaptive_sampling, c.use_denoising, c.seed = 1, False, False, 0
+        c.pixel_filter_type, c.filter_width = "BOX", 0.01
+        c.max_bounces = c.transparent_max_bounces = 16
+    else:
+        bscene.eevee.taa_render_samples = 1
+        r.filter_size = 0.0
+
+
+def render_image(bscene, engine, path=None):
+    """Render `bscene` with Cycles or EEVEE; the (H, W, 4) premultiplied scene-linear image,
+    also kept at `path` (an EXR) when given."""
+    properties.register()
+    configure(bscene, engine)
+    sync.sync(bscene)
+    r = bscene.render
+    settings = r.image_settings
+    settings.file_format, settings.color_depth, settings.color_mode = "OPEN_EXR", "32", "RGBA"
+    settings.exr_codec = "ZIP"
+    with tempfile.TemporaryDirectory() as tmp:
+        target = Path(path) if path is not None else Path(tmp) / "render.exr"
+        target.parent.mkdir(parents=True, exist_ok=True)
+        r.filepath = str(target)
+        r.use_file_extension = False
+        bpy.ops.render.render(write_still=True, scene=bscene.name)
+        return read_image(target)
