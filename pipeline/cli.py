@@ -4,6 +4,10 @@ import argparse
 import sys
 from pathlib import Path
 
+from .imageio import write_exr, write_png
+from .raster import render
+from .recipe import RecipeError, load_recipe
+
 EXIT_OK, EXIT_BAD_INPUT = 0, 2
 
 
@@ -17,17 +21,59 @@ def _size(text):
     raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT, got {text!r}")
 
 
-def render_command(args):
-    from .imageio import write_exr, write_png
-    from .raster import render
-    from .recipe import load_recipe
+ENGINES = ("numpy", "cycles", "eevee")
 
+
+def _blender_scene(path, model, blend):
+    """The Blender scene of a recipe (built) or a .blend file (opened); saved to `blend` if asked."""
+    import bpy
+
+    from .blender import build, properties
+
+    if Path(path).suffix == ".blend":
+        bpy.ops.wm.open_mainfile(filepath=str(path))
+        properties.register()
+    else:
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+        build.build_scene(model)
+    if blend:
+        Path(blend).parent.mkdir(parents=True, exist_ok=True)
+        bpy.ops.wm.save_as_mainfile(filepath=str(Path(blend).resolve()))
+    return bpy.context.scene
+
+
+def _render(engine, path, model, bscene, exr):
+    """One engine's image: NumPy straight from the recipe, or from Blender's data for a .blend."""
+    if engine == "numpy" and model is not None:
+        return render(model)
+    if engine == "numpy":
+        import bpy
+
+        from .blender.numpy_engine import render_depsgraph
+
+        return render_depsgraph(bpy.context.evaluated_depsgraph_get())
+    from .blender.render import render_image
+
+    return render_image(bscene, engine, exr)
+
+
+def render_command(args):
     out = Path(args.out)
+    if args.blend and len(args.scenes) > 1:
+        raise RecipeError("--blend: give one scene to save")
     for path in args.scenes:
-        scene = load_recipe(path, size=args.size)
+        is_blend = Path(path).suffix == ".blend"
+        if is_blend and not Path(path).is_file():
+            raise RecipeError(f"{path}: no such .blend file")
+        model = None if is_blend else load_recipe(path, size=args.size)
+        needs_blender = is_blend or args.blend or any(e != "numpy" for e in args.engine)
+        bscene = _blender_scene(path, model, args.blend) if needs_blender else None
+        if is_blend and args.size:
+            bscene.render.resolution_x, bscene.render.resolution_y = args.size
+            bscene.render.resolution_percentage = 100
         for engine in args.engine:
-            image = render(scene)
             stem = out / f"{Path(path).stem}.{engine}"
+            image = _render(engine, path, model, bscene, f"{stem}.exr")
             write_exr(f"{stem}.exr", image)
             write_png(f"{stem}.png", image)
             print(f"{path}: {engine} -> {stem}.exr, {stem}.png")
@@ -37,9 +83,13 @@ def render_command(args):
 def parser():
     p = argparse.ArgumentParser(prog="ombrage", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
-    r = sub.add_parser("render", help="render scene recipes to EXR (scene-linear) and PNG (sRGB)")
-    r.add_argument("scenes", nargs="+", metavar="SCENE.toml")
-    r.add_argument("--engine", action="append", choices=["numpy"], help="engine (repeatable; default numpy)")
+    r = sub.add_parser("render", help="render scene recipes or .blend files to EXR (scene-linear) and PNG (sRGB)",
+                       description="Render each scene with each engine into OUT/<scene>.<engine>.exr/.png. Cycles "
+                                   "and EEVEE render the recipe built as a Blender scene, with one sample at each "
+                                   "pixel centre (comparable with NumPy pixel by pixel).")
+    r.add_argument("scenes", nargs="+", metavar="SCENE", help="a recipe (.toml) or a .blend file")
+    r.add_argument("--engine", action="append", choices=ENGINES, help="engine (repeatable; default numpy)")
+    r.add_argument("--blend", metavar="OUT.blend", help="save the Blender scene built from the recipe")
     r.add_argument("--out", default="out", help="output folder (default: out)")
     r.add_argument("--size", type=_size, help="override the recipe's size, e.g. 640x480")
     r.set_defaults(func=render_command)
@@ -48,7 +98,6 @@ def parser():
 
 def main(argv=None):
     from .meshes.files import MeshFileError
-    from .recipe import RecipeError
     from .platform import keep_freed_memory
     from .scene import SceneError
 

@@ -28,3 +28,15 @@ def emissive(color, alpha=1.0):
 @pytest.fixture
 def scene_factory():
     return make_scene
+
+
+def pytest_terminal_summary(terminalreporter):
+    """Print the measured agreement of the engines (the bpy tests record it)."""
+    helpers = __import__("sys").modules.get("blender_helpers")
+    if helpers is None or not helpers.RESULTS:
+        return
+    write = terminalreporter.write_line
+    write("")
+    write(f"{'scene':34} {'engines':16} {'worst /255':>10} {'at':>10} {'over 2/255':>11} {'mask diff':>10}")
+    for name, pair, m in helpers.RESULTS:
+        write(f"{name:34} {pair[:16]:16} {m['worst']:10.2f} {str(m['at']):>10} {m['over']:11.5%} {m['mask']:10.5%}")

@@ -47,7 +47,8 @@ def _camera(bscene, camera):
 def _world(bscene, model):
     world = bscene.world or bpy.data.worlds.new("World")
     bscene.world = world
-    world.use_nodes = True
+    if bpy.app.version < (5, 0, 0):  # always on from 5.0
+        world.use_nodes = True
     background = next((n for n in world.node_tree.nodes if n.bl_idname == "ShaderNodeBackground"), None)
     background = background or world.node_tree.nodes.new("ShaderNodeBackground")
     background.inputs["Color"].default_value = (*model.render.background, 1.0)
@@ -65,6 +66,7 @@ def build_scene(model, bscene=None):
     bscene.render.resolution_x, bscene.render.resolution_y = r.width, r.height
     bscene.render.resolution_percentage = 100
     bscene.render.film_transparent = r.transparent
+    bscene.ombrage.supersample = r.supersample
     _world(bscene, model)
     _camera(bscene, model.camera)
     for light in model.lights:

@@ -5,6 +5,7 @@ Meshes are read with `foreach_get` from the evaluated depsgraph: loop triangles 
 Blender's corner normals (custom and sharp edges included), material indices and the active UV map.
 """
 
+import bpy
 import numpy as np
 
 from .. import scene as S
@@ -105,7 +106,7 @@ def background_from_world(world):
     """The colour camera rays see: the world's Background node (colour × strength) or its colour."""
     if world is None:
         return np.zeros(3)
-    if world.use_nodes and world.node_tree is not None:
+    if world.node_tree is not None and (bpy.app.version >= (5, 0, 0) or world.use_nodes):
         for node in world.node_tree.nodes:
             if node.bl_idname == "ShaderNodeBackground":
                 return np.array(node.inputs["Color"].default_value[:3]) * node.inputs["Strength"].default_value
@@ -147,7 +148,7 @@ def scene_from_depsgraph(depsgraph, width, height, transparent=False):
     bscene = depsgraph.scene
     world = bscene.world
     out = S.Scene(render=S.RenderSettings(width=width, height=height, background=background_from_world(world),
-                                          transparent=transparent),
+                                          transparent=transparent, supersample=bscene.ombrage.supersample),
                   camera=camera_from_object(bscene.camera), ambient=ambient_from_world(world))
     meshes, materials = {}, {}
     for inst in depsgraph.object_instances:

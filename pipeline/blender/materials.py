@@ -26,7 +26,8 @@ def set_values(node, material):
 def attach(material, model="blinn_phong", terms=None, law=None, scene=None):
     """Give `material` an Ombrage node feeding its output (other nodes are kept, just unlinked
     from the output); returns the node."""
-    material.use_nodes = True
+    if bpy.app.version < (5, 0, 0):  # always on from 5.0
+        material.use_nodes = True
     tree = material.node_tree
     node = ombrage_node(material)
     if node is None:
@@ -81,7 +82,7 @@ def convert(material, model="blinn_phong", scene=None):
     """Make an existing material an Ombrage material, its values taken from its Principled BSDF
     (if any) or its viewport colour; its own nodes stay in the tree."""
     principled = None
-    if material.use_nodes and material.node_tree is not None:
+    if material.node_tree is not None:
         principled = next((n for n in material.node_tree.nodes if n.bl_idname == "ShaderNodeBsdfPrincipled"), None)
     values = _principled_values(principled) if principled is not None else material_from_blender(material)
     node = attach(material, model, scene=scene)

@@ -1,5 +1,5 @@
-"""The course's light and world parameters Blender lacks, as PropertyGroups on the light and world
-data (the data schema, registered by the extension and by headless runs alike).
+"""The course's light, world and render parameters Blender lacks, as PropertyGroups on the light,
+world and scene data (the data schema, registered by the extension and by headless runs alike).
 
 A light's colour is Blender's own `light.color`; its position, direction and cone half-angle
 (`spot_size / 2`) come from the light object. Material values live in the material's Ombrage
@@ -7,7 +7,7 @@ node group inputs (`pipeline.blender.groups`), not here.
 """
 
 import bpy
-from bpy.props import BoolProperty, FloatProperty, FloatVectorProperty, PointerProperty
+from bpy.props import BoolProperty, FloatProperty, FloatVectorProperty, IntProperty, PointerProperty
 
 
 def _touch(self, context):
@@ -38,8 +38,14 @@ class OmbrageWorld(bpy.types.PropertyGroup):
                                      description="I_a = colour × intensity: light reaching every point (§5.1)")
 
 
-CLASSES = (OmbrageLight, OmbrageWorld)
-OWNERS = ((bpy.types.Light, OmbrageLight), (bpy.types.World, OmbrageWorld))
+class OmbrageScene(bpy.types.PropertyGroup):
+    supersample: IntProperty(name="Supersampling", default=1, min=1, soft_max=8,
+                             description="N×N samples per pixel, box filtered (1: one sample at the pixel centre). "
+                                         "Cycles and EEVEE comparisons take N² samples over the pixel")
+
+
+CLASSES = (OmbrageLight, OmbrageWorld, OmbrageScene)
+OWNERS = ((bpy.types.Light, OmbrageLight), (bpy.types.World, OmbrageWorld), (bpy.types.Scene, OmbrageScene))
 
 
 def register():

@@ -20,7 +20,9 @@ def engine_id(engine):
 
 
 def configure(bscene, engine):
-    """Settings under which Cycles / EEVEE sample each pixel once at its centre."""
+    """Settings under which Cycles / EEVEE sample each pixel once at its centre, or, when the
+    scene asks for N×N supersampling, take N² samples over the pixel (a box filter in Cycles)."""
+    n2 = bscene.ombrage.supersample ** 2
     r = bscene.render
     r.engine = engine_id(engine)
     view = bscene.view_settings
@@ -32,12 +34,12 @@ def configure(bscene, engine):
     if engine == "cycles":
         c = bscene.cycles
         c.device = "CPU"
-        c.samples, c.use_adaptive_sampling, c.use_denoising, c.seed = 1, False, False, 0
-        c.pixel_filter_type, c.filter_width = "BOX", 0.01
+        c.samples, c.use_adaptive_sampling, c.use_denoising, c.seed = n2, False, False, 0
+        c.pixel_filter_type, c.filter_width = "BOX", 0.01 if n2 == 1 else 1.0
         c.max_bounces = c.transparent_max_bounces = 16
     else:
-        bscene.eevee.taa_render_samples = 1
-        r.filter_size = 0.0
+        bscene.eevee.taa_render_samples = n2
+        r.filter_size = 0.0 if n2 == 1 else 1.0
 
 
 def render_image(bscene, engine, path=None):

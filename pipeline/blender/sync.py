@@ -99,7 +99,8 @@ def _halo_object(name, radius):
         return obj
     mesh = blender_mesh(name, uv_sphere(*HALO_SEGMENTS, radius=radius))
     material = bpy.data.materials.get(name) or bpy.data.materials.new(name)
-    material.use_nodes = True
+    if bpy.app.version < (5, 0, 0):  # always on from 5.0
+        material.use_nodes = True
     tree = material.node_tree
     tree.nodes.clear()
     emission = tree.nodes.new("ShaderNodeEmission")

@@ -1,0 +1,138 @@
+"""NumPy, Cycles and EEVEE render the same Blender scenes alike (pixel-centre sampling, compared in
+scene-linear float after the sRGB transfer): every model × shading mode, four meshes, point / sun /
+spot lights with attenuation, three coloured lights, emission, transparency and halo."""
+
+import numpy as np
+import pytest
+
+from blender_helpers import assert_equal, blender_scene, bpy, compare, engine_image, RESULTS, sphere_grid_camera
+from conftest import translate
+from ombrage.pipeline import scene as S
+from ombrage.pipeline.blender import materials, shading
+from ombrage.pipeline.meshes import primitives
+from ombrage.pipeline.recipe import euler_xyz, look_at
+
+pytestmark = pytest.mark.bpy
+MODELS = ("ambient", "diffuse", "ambient_diffuse", "phong", "blinn_phong")
+MODES = ("flat", "gouraud", "phong")
+ENGINES = ("numpy", "cycles", "eevee")
+
+
+def _material(model, color, **values):
+    c = np.array(color, float)
+    return S.Material(name=model, model=model, ambient=c, diffuse=c, specular=np.full(3, 0.6), shininess=24.0, **values)
+
+
+def _key_lights():
+    return [S.Light(name="key", type="point", position=np.array([-3.0, -4.0, 3.0]), intensity=1.0),
+            S.Light(name="sky", type="sun", direction=np.array([1.0, 1.0, -1.0]), color=np.array([0.3, 0.35, 0.45]))]
+
+
+def _model(objects, lights, width, height, camera, ambient=0.2):
+    return S.Scene(render=S.RenderSettings(width, height, np.zeros(3), transparent=True), camera=camera,
+                   ambient=S.Ambient(color=np.array([1.0, 0.95, 0.9]), intensity=ambient),
+                   lights=lights, objects=objects)
+
+
+def _place(x, z, scale=1.0, rotation=(20.0, 15.0, 30.0)):
+    """Object matrix: XYZ Euler rotation in degrees, uniform scale, at (x, 0, z)."""
+    m = np.eye(4)
+    m[:3, :3] = euler_xyz(np.array(rotation)) * scale
+    m[:3, 3] = x, 0.0, z
+    return m
+
+
+def _render_all(bscene, engines=ENGINES):
+    return {e: engine_image(bscene, e) for e in engines}
+
+
+def test_every_model_in_every_shading_mode():
+    sphere = primitives.uv_sphere(24, 12, radius=0.42)
+    colors = [(0.9, 0.3, 0.2), (0.3, 0.8, 0.3), (0.3, 0.4, 0.9), (0.8, 0.7, 0.2), (0.7, 0.3, 0.8)]
+    objects = [S.Object(f"{model}-{mode}", sphere, _place((c - 1) * 1.0, (2 - r) * 1.0),
+                        materials=[_material(model, colors[r])], shading=mode)
+               for r, model in enumerate(MODELS) for c, mode in enumerate(MODES)]
+    model = _model(objects, _key_lights(), 96, 160, sphere_grid_camera(96, 160, 5, 3, 1.0))
+    assert_equal("models × shading", _render_all(blender_scene(model)))
+
+
+def test_sphere_cube_monkey_teapot():
+    meshes = {"sphere": primitives.uv_sphere(32, 16, radius=0.45), "cube": primitives.cube(0.7),
+              "teapot": primitives.teapot(6)}
+    teapot_scale = 0.28
+    objects = []
+    for r, mode in enumerate(MODES):
+        for c, name in enumerate(("sphere", "cube", "teapot")):
+            objects.append(S.Object(f"{name}-{mode}", meshes[name],
+                                    _place((c - 1.5) * 1.1, (1 - r) * 1.1, teapot_scale if name == "teapot" else 1.0),
+                                    materials=[_material("blinn_phong", (0.8, 0.5, 0.3))], shading=mode))
+    model = _model(objects, _key_lights(), 160, 120, sphere_grid_camera(160, 120, 3, 4, 1.1))
+    bscene = blender_scene(model)
+    material = bpy.data.materials["blinn_phong"]
+    for r, mode in enumerate(MODES):  # Blender's own monkey: its normals, its ngons-free quads
+        bpy.ops.mesh.primitive_monkey_add(size=0.8, location=(1.5 * 1.1, 0.0, (1 - r) * 1.1), rotation=(0.35, 0.2, 0.5))
+        monkey = bpy.context.object
+        monkey.data.shade_smooth()
+        monkey.data.materials.append(material)
+        shading.set_shading(monkey, mode, bscene)
+    assert_equal("sphere, cube, monkey, teapot", _render_all(bscene))
+
+
+def _floor_and_sphere(material):
+    floor = S.Object("floor", primitives.plane(6.0), translate(0, 0, -0.5), materials=[material])
+    ball = S.Object("ball", primitives.uv_sphere(32, 16, radius=0.5), translate(0, 0, 0.0), materials=[material])
+    return [floor, ball]
+
+
+def _overhead_camera():
+    return S.Camera(matrix=look_at(np.array([0.0, -5.0, 3.5]), np.array([0.0, 0.0, -0.3]), np.array([0.0, 0, 1])),
+                    fov=np.radians(50))
+
+
+def test_point_sun_spot_lights_with_attenuation():
+    lights = [S.Light(name="point", type="point", position=np.array([-1.5, -1.0, 1.0]), attenuation=(1.0, 0.3, 0.2),
+                      color=np.array([1.0, 0.9, 0.7]), intensity=1.5),
+              S.Light(name="spot", type="spot", position=np.array([1.5, -1.0, 2.0]), direction=np.array([-0.3, 0.3, -1.0]),
+                      spot_angle=np.radians(30), spot_exponent=8.0, attenuation=(1.0, 0.0, 0.05), intensity=2.0),
+              S.Light(name="sun", type="sun", direction=np.array([0.5, 1.0, -0.6]), color=np.array([0.2, 0.25, 0.4]))]
+    model = _model(_floor_and_sphere(_material("phong", (0.7, 0.7, 0.7))), lights, 160, 120, _overhead_camera(), ambient=0.05)
+    assert_equal("point, sun, spot, attenuation", _render_all(blender_scene(model)))
+
+
+def test_three_coloured_lights():
+    lights = [S.Light(name=n, type="point", position=np.array(p), color=np.array(c), attenuation=(1.0, 0.0, 0.1))
+              for n, p, c in (("red", [-2, -1, 1.5], [1, 0, 0]), ("green", [2, -1, 1.5], [0, 1, 0]),
+                              ("blue", [0, -2, 2.5], [0, 0, 1]))]
+    model = _model(_floor_and_sphere(_material("blinn_phong", (0.9, 0.9, 0.9))), lights, 160, 120, _overhead_camera(), 0.0)
+    assert_equal("three coloured lights", _render_all(blender_scene(model)))
+
+
+def test_emission_and_two_transparent_layers():
+    glow = S.Material(name="glow", model="ambient", emission=np.array([0.9, 0.5, 0.1]), ambient=np.zeros(3))
+    red = S.Material(name="red glass", model="ambient_diffuse", ambient=np.array([0.8, 0.1, 0.1]),
+                     diffuse=np.array([0.8, 0.1, 0.1]), alpha=0.5)
+    blue = S.Material(name="blue glass", model="blinn_phong", ambient=np.array([0.1, 0.2, 0.8]),
+                      diffuse=np.array([0.1, 0.2, 0.8]), alpha=0.35)
+    objects = [S.Object("ball", primitives.uv_sphere(32, 16, radius=0.7), translate(0.4, 1.0, 0),
+                        materials=[_material("blinn_phong", (0.7, 0.7, 0.3))]),
+               S.Object("glow", primitives.ico_sphere(2, radius=0.35), translate(-0.9, 0.5, 0.5), materials=[glow]),
+               S.Object("front", primitives.plane(1.4), _place(-0.3, 0.0, rotation=(90.0, 0.0, 8.0)), materials=[red]),
+               S.Object("back", primitives.plane(1.4), _place(0.3, -0.3, rotation=(90.0, 0.0, -12.0)) @ translate(0, 0, -0.4),
+                        materials=[blue])]
+    cam = S.Camera(matrix=look_at(np.array([0.0, -5.0, 0.5]), np.zeros(3), np.array([0.0, 0, 1])), fov=np.radians(40))
+    model = _model(objects, _key_lights(), 160, 120, cam)
+    assert_equal("emission, transparency", _render_all(blender_scene(model)))
+
+
+def test_halo_cycles_exact_eevee_measured():
+    light = S.Light(name="lamp", type="point", position=np.array([0.0, 0.0, 0.3]), color=np.array([1.0, 0.8, 0.5]),
+                    halo=S.Halo(radius=1.0, strength=0.6))
+    wall = S.Object("wall", primitives.plane(8.0), _place(0.0, 0.0, rotation=(90.0, 0.0, 0.0)) @ translate(0, 0, -1.5),
+                    materials=[_material("ambient_diffuse", (0.5, 0.5, 0.5))])
+    cam = S.Camera(matrix=look_at(np.array([0.0, -5.0, 0.3]), np.array([0.0, 0.0, 0.3]), np.array([0.0, 0, 1])),
+                   fov=np.radians(45))
+    model = _model([wall], [light], 160, 120, cam, ambient=0.1)
+    images = _render_all(blender_scene(model))
+    assert_equal("halo", images, pairs=(("numpy", "cycles"),))
+    RESULTS.append(("halo", "numpy/eevee (not asserted: EEVEE volumes are approximate)",
+                    compare(images["numpy"], images["eevee"])))
