@@ -8,7 +8,7 @@ import bpy
 from ..pipeline.blender import properties, sync
 from . import engine, operators, panels, views
 
-CLASSES = (*operators.CLASSES, *panels.CLASSES, engine.OmbrageRenderEngine)
+CLASSES = (*operators.CLASSES, *panels.CLASSES)
 
 
 def register():

@@ -42,16 +42,10 @@ def _blender_scene(path, model, blend):
     return bpy.context.scene
 
 
-def _render(engine, path, model, bscene, exr):
-    """One engine's image: NumPy straight from the recipe, or from Blender's data for a .blend."""
+def _render(engine, model, bscene, exr):
+    """One engine's image: NumPy straight from a recipe, otherwise a render of the Blender scene."""
     if engine == "numpy" and model is not None:
         return render(model)
-    if engine == "numpy":
-        import bpy
-
-        from .blender.numpy_engine import render_depsgraph
-
-        return render_depsgraph(bpy.context.evaluated_depsgraph_get())
     from .blender.render import render_image
 
     return render_image(bscene, engine, exr)
@@ -73,7 +67,7 @@ def render_command(args):
             bscene.render.resolution_percentage = 100
         for engine in args.engine:
             stem = out / f"{Path(path).stem}.{engine}"
-            image = _render(engine, path, model, bscene, f"{stem}.exr")
+            image = _render(engine, model, bscene, f"{stem}.exr")
             write_exr(f"{stem}.exr", image)
             write_png(f"{stem}.png", image)
             print(f"{path}: {engine} -> {stem}.exr, {stem}.png")

@@ -7,7 +7,6 @@ bpy = __import__("pytest").importorskip("bpy")
 
 from ombrage.pipeline import scene as S  # noqa: E402
 from ombrage.pipeline.blender import build, properties  # noqa: E402
-from ombrage.pipeline.blender.numpy_engine import render_depsgraph  # noqa: E402
 from ombrage.pipeline.blender.render import render_image  # noqa: E402
 from ombrage.pipeline.imageio import srgb_encode  # noqa: E402
 
@@ -30,12 +29,10 @@ def blender_scene(model):
 
 
 def numpy_image(bscene):
-    return render_depsgraph(bpy.context.evaluated_depsgraph_get())
+    return render_image(bscene, "numpy")
 
 
 def engine_image(bscene, engine):
-    if engine == "numpy":
-        return numpy_image(bscene)
     return render_image(bscene, engine)
 
 

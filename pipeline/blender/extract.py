@@ -143,6 +143,11 @@ def mesh_from_evaluated(obj):
     return result
 
 
+def _hidden_from_render(inst):
+    parent = inst.parent.original if inst.is_instance and inst.parent is not None else None
+    return inst.object.original.hide_render or (parent is not None and parent.hide_render)
+
+
 def scene_from_depsgraph(depsgraph, width, height, transparent=False):
     """The evaluated Blender scene as a scene model rendered at width × height."""
     bscene = depsgraph.scene
@@ -153,6 +158,9 @@ def scene_from_depsgraph(depsgraph, width, height, transparent=False):
     meshes, materials = {}, {}
     for inst in depsgraph.object_instances:
         obj = inst.object
+        # A render depsgraph has no hidden objects; a viewport one (headless scripts) still does.
+        if depsgraph.mode != "RENDER" and _hidden_from_render(inst):
+            continue
         if obj.type == "LIGHT":
             light = light_from_object(obj, inst.matrix_world)
             if light is not None:

@@ -52,8 +52,10 @@ def set_input(tree, socket, value):
 
 
 def _interface(tree):
-    return [(item.name, item.in_out, item.socket_type) for item in tree.interface.items_tree
-            if item.item_type == "SOCKET"]
+    """The interface's sockets, outputs then inputs (Blender lists them so)."""
+    items = [(item.name, item.in_out, item.socket_type) for item in tree.interface.items_tree
+             if item.item_type == "SOCKET"]
+    return sorted(items, key=lambda item: item[1] != "OUTPUT")
 
 
 def get_or_create(node_groups, name, tree_type, key, sockets, build):
@@ -68,7 +70,7 @@ def get_or_create(node_groups, name, tree_type, key, sockets, build):
         tree.nodes.clear()
     else:
         tree = node_groups.new(name, tree_type)
-    if _interface(tree) != [s[:3] for s in sockets]:
+    if _interface(tree) != sorted((s[:3] for s in sockets), key=lambda item: item[1] != "OUTPUT"):
         tree.interface.clear()
         for socket_name, in_out, socket_type, props in sockets:
             item = tree.interface.new_socket(socket_name, in_out=in_out, socket_type=socket_type)

@@ -1,8 +1,18 @@
-"""The NumPy reference renderer on what Blender holds: the evaluated depsgraph -> scene model ->
-foundation rasterizer. Used by the extension's render engine and by headless `.blend` renders."""
+"""The NumPy reference renderer on what Blender holds, as a Blender render engine: the evaluated
+render depsgraph -> scene model -> the foundation rasterizer.
+
+The engine class lives here rather than in `addon` because headless runs need it too: rendering
+a `.blend` through `bpy.ops.render.render` gives a render depsgraph (modifier render levels,
+render visibility), exactly what F12 shows. The extension registers it for the engine menu.
+"""
+
+import bpy
 
 from ..raster import render
 from .extract import scene_from_depsgraph
+
+ENGINE_ID = "OMBRAGE_NUMPY"
+FAILURES = []  # Blender prints an engine's exception and carries on; headless callers check this
 
 
 def render_size(bscene):
@@ -24,3 +34,40 @@ def render_depsgraph(depsgraph, progress=lambda fraction, stage: None, cancelled
     image = render(model)
     progress(1.0, "Done")
     return image
+
+
+class OmbrageRenderEngine(bpy.types.RenderEngine):
+    """The course's models evaluated by Ombrage's NumPy rasterizer."""
+
+    bl_idname = ENGINE_ID
+    bl_label = "Ombrage (NumPy reference)"
+    bl_use_preview = False
+    bl_use_postprocess = True
+
+    def render(self, depsgraph):
+        def progress(fraction, stage):
+            self.update_progress(fraction)
+            self.update_stats("Ombrage", stage)
+
+        try:
+            image = render_depsgraph(depsgraph, progress, self.test_break)
+        except Exception as error:
+            FAILURES.append(error)
+            self.report({"ERROR"}, f"Ombrage: {error}")
+            raise
+        if image is None:
+            return
+        width, height = render_size(depsgraph.scene)
+        result = self.begin_result(0, 0, width, height)
+        result.layers[0].passes["Combined"].rect = image[::-1].reshape(-1, 4)  # Blender's rows run bottom up
+        self.end_result(result)
+
+
+def register():
+    if not OmbrageRenderEngine.is_registered:
+        bpy.utils.register_class(OmbrageRenderEngine)
+
+
+def unregister():
+    if OmbrageRenderEngine.is_registered:
+        bpy.utils.unregister_class(OmbrageRenderEngine)

@@ -1,5 +1,6 @@
-"""Cycles and EEVEE renders that compare pixel by pixel with the NumPy engine (DESIGN.md §4):
-one sample at the pixel centre, the Standard view, no dither, scene-linear EXR read back."""
+"""Renders of a Blender scene by Cycles, EEVEE or the NumPy engine, comparable pixel by pixel
+(DESIGN.md §4): one sample at the pixel centre, the Standard view, no dither, scene-linear EXR
+read back."""
 
 import tempfile
 from pathlib import Path
@@ -7,13 +8,15 @@ from pathlib import Path
 import bpy
 
 from ..imageio import read_image
-from . import properties, sync
+from . import numpy_engine, properties, sync
 
-ENGINES = ("cycles", "eevee")
+ENGINES = ("numpy", "cycles", "eevee")
 
 
 def engine_id(engine):
     """Blender's identifier of an engine name; EEVEE is BLENDER_EEVEE_NEXT before Blender 5.0."""
+    if engine == "numpy":
+        return numpy_engine.ENGINE_ID
     if engine == "cycles":
         return "CYCLES"
     return "BLENDER_EEVEE" if bpy.app.version >= (5, 0, 0) else "BLENDER_EEVEE_NEXT"
@@ -37,15 +40,16 @@ def configure(bscene, engine):
         c.samples, c.use_adaptive_sampling, c.use_denoising, c.seed = n2, False, False, 0
         c.pixel_filter_type, c.filter_width = "BOX", 0.01 if n2 == 1 else 1.0
         c.max_bounces = c.transparent_max_bounces = 16
-    else:
+    elif engine == "eevee":
         bscene.eevee.taa_render_samples = n2
         r.filter_size = 0.0 if n2 == 1 else 1.0
 
 
 def render_image(bscene, engine, path=None):
-    """Render `bscene` with Cycles or EEVEE; the (H, W, 4) premultiplied scene-linear image,
-    also kept at `path` (an EXR) when given."""
+    """Render `bscene` with the NumPy engine, Cycles or EEVEE, as F12 does (a render depsgraph);
+    the (H, W, 4) premultiplied scene-linear image, also kept at `path` (an EXR) when given."""
     properties.register()
+    numpy_engine.register()
     configure(bscene, engine)
     sync.sync(bscene)
     r = bscene.render
@@ -57,5 +61,8 @@ def render_image(bscene, engine, path=None):
         target.parent.mkdir(parents=True, exist_ok=True)
         r.filepath = str(target)
         r.use_file_extension = False
+        numpy_engine.FAILURES.clear()
         bpy.ops.render.render(write_still=True, scene=bscene.name)
+        if numpy_engine.FAILURES:
+            raise numpy_engine.FAILURES[0]
         return read_image(target)

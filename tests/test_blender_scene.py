@@ -1,0 +1,232 @@
+"""What Blender holds reaches every engine: the depsgraph translation (ngons, custom normals,
+several materials, instances, negative scale, hidden objects, modifiers), the NumPy render
+engine, the recipe round trip, the scene sync of lights and values, and .blend files that render
+the same without the extension."""
+
+import json
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from blender_helpers import assert_equal, blender_scene, bpy, compare, engine_image, fresh, numpy_image
+from ombrage.pipeline.blender import materials, shading
+from ombrage.pipeline.blender.render import configure
+from ombrage.pipeline.imageio import read_image
+from ombrage.pipeline.raster import render
+from ombrage.pipeline.recipe import load_recipe
+from ombrage.pipeline.scene import Material
+
+pytestmark = pytest.mark.bpy
+
+
+def _camera(bscene, location=(0.0, -7.0, 1.5), target=(0.0, 0.0, 0.0), size=(160, 120)):
+    from mathutils import Vector
+
+    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    bscene.collection.objects.link(cam)
+    cam.location = location
+    cam.rotation_euler = (Vector(target) - Vector(location)).to_track_quat("-Z", "Y").to_euler()
+    bscene.camera = cam
+    bscene.render.resolution_x, bscene.render.resolution_y = size
+    bscene.render.film_transparent = True
+
+
+def _light(bscene, name, kind="POINT", location=(-3.0, -4.0, 3.0), color=(1.0, 1.0, 1.0)):
+    light = bpy.data.objects.new(name, bpy.data.lights.new(name, kind))
+    light.data.color = color
+    light.location = location
+    bscene.collection.objects.link(light)
+    return light
+
+
+def _ombrage_material(name, color, model="blinn_phong"):
+    c = np.array(color, float)
+    return materials.new_material(Material(name=name, model=model, ambient=c, diffuse=c))
+
+
+def _add(op, material, location, **kw):
+    op(location=location, **kw)
+    obj = bpy.context.object
+    obj.data.materials.append(material)
+    return obj
+
+
+def test_depsgraph_translation_matches_cycles():
+    """Ngons, custom normals, two materials on one mesh, a collection instanced twice, negative
+    scale, a user's modifier under the shading modifier, and an object hidden from render."""
+    bscene = fresh()
+    _camera(bscene)
+    _light(bscene, "key")
+    bscene.world = bpy.data.worlds.new("World")
+    bscene.world.ombrage.ambient_intensity = 0.2
+    red, blue = _ombrage_material("red", (0.8, 0.2, 0.2)), _ombrage_material("blue", (0.2, 0.3, 0.9))
+    ngon = _add(bpy.ops.mesh.primitive_cylinder_add, red, (-2.2, 0, 0.8), vertices=10, radius=0.5, depth=0.8,
+                end_fill_type="NGON", rotation=(0.9, 0.3, 0))
+    shading.set_shading(ngon, "flat", bscene)
+    custom = _add(bpy.ops.mesh.primitive_uv_sphere_add, red, (-0.8, 0, 0.8), radius=0.5, segments=16, ring_count=8)
+    rng = np.random.default_rng(1)
+    n = rng.normal(size=(len(custom.data.loops), 3)) * 0.3 + np.array([0.0, -1.0, 0.3])
+    custom.data.normals_split_custom_set((n / np.linalg.norm(n, axis=1, keepdims=True)).tolist())
+    shading.set_shading(custom, "gouraud", bscene)
+    two = _add(bpy.ops.mesh.primitive_cube_add, red, (0.6, 0, 0.8), size=0.8, rotation=(0.5, 0.4, 0.3))
+    two.data.materials.append(blue)
+    two.data.polygons.foreach_set("material_index", [0, 1, 0, 1, 0, 1])
+    mirrored = _add(bpy.ops.mesh.primitive_monkey_add, blue, (2.1, 0, 0.8), size=0.9, rotation=(0.3, 0, 0.4))
+    mirrored.scale = (-1.0, 1.0, 1.0)
+    mirrored.modifiers.new("Subdivision", "SUBSURF").levels = 1
+    shading.set_shading(mirrored, "flat", bscene)
+    hidden = _add(bpy.ops.mesh.primitive_cube_add, blue, (0, -2, 0.8), size=1.5)
+    hidden.hide_render = True
+    group = bpy.data.collections.new("Group")
+    ball = bpy.data.objects.new("ball", bpy.data.meshes.new("ball"))
+    import bmesh
+
+    bm = bmesh.new()
+    bmesh.ops.create_icosphere(bm, subdivisions=2, radius=0.45)
+    bm.to_mesh(ball.data)
+    ball.data.materials.append(blue)
+    group.objects.link(ball)
+    for x in (-1.0, 1.0):
+        empty = bpy.data.objects.new(f"instance {x}", None)
+        empty.instance_type, empty.instance_collection = "COLLECTION", group
+        empty.location = (x, 0, -0.6)
+        bscene.collection.objects.link(empty)
+    assert [m.name for m in mirrored.modifiers] == ["Subdivision", "Ombrage Shading"]
+    images = {e: engine_image(bscene, e) for e in ("numpy", "cycles")}
+    assert_equal("depsgraph translation", images, pairs=(("numpy", "cycles"),))
+    # The cube hidden from render, in front of everything, is in neither image until shown.
+    hidden.hide_render = False
+    shown = engine_image(bscene, "numpy")
+    assert shown[..., 3].sum() > images["numpy"][..., 3].sum() + 500
+
+
+def test_numpy_engine_renders_from_blender_equal_to_the_recipe(tmp_path):
+    """F12 / bpy.ops.render.render with the Ombrage engine renders the recipe as the foundation
+    path does (given the float32 values Blender stores: the recipe is rounded the same way)."""
+    import ombrage
+
+    model = load_recipe("scenes/demo.toml", size=(160, 90))
+    model.render.supersample = 1
+    model.render.transparent = True
+    bscene = blender_scene(model)
+    ombrage.register()
+    try:
+        bscene.render.engine = "OMBRAGE_NUMPY"
+        bscene.render.image_settings.file_format = "OPEN_EXR"
+        bscene.render.filepath = str(tmp_path / "f12.exr")
+        bpy.ops.render.render(write_still=True)
+    finally:
+        ombrage.unregister()
+    via_engine = read_image(tmp_path / "f12.exr")
+    # Blender stores float32 vertices and matrices; round the recipe the same way.
+    for obj, bobj in zip(model.objects, (bpy.data.objects[o.name] for o in model.objects)):
+        obj.mesh.positions = obj.mesh.positions.astype(np.float32).astype(float)
+        obj.matrix = np.array(bobj.matrix_world, float)
+    model.camera.matrix = np.array(bscene.camera.matrix_world, float)
+    for light in model.lights:
+        light.direction = light.direction / np.linalg.norm(light.direction)
+    direct = render(model)
+    assert via_engine.shape == direct.shape
+    assert np.abs(via_engine - direct).max() <= 1e-5
+
+
+def _param(material, source, field):
+    tree = bpy.data.materials[material].node_tree.nodes["Ombrage"].node_tree
+    node = next(n for n in tree.nodes if n.get("ombrage_source") == source and n.get("ombrage_field") == field)
+    return np.array([s.default_value for s in node.inputs[:3]]) if node.bl_idname == "ShaderNodeCombineXYZ" \
+        else node.outputs[0].default_value
+
+
+def test_lights_and_values_reach_every_material_headless(tmp_path):
+    """Moving, recolouring, re-valuing, adding and deleting lights, with the extension's handlers:
+    the node groups follow after a depsgraph update, and a plain bpy.ops.render.render (no
+    Ombrage call) agrees with the NumPy engine after each change."""
+    import ombrage
+
+    ombrage.register()
+    try:
+        bscene = fresh()
+        _camera(bscene)
+        _light(bscene, "key")
+        ball = _add(bpy.ops.mesh.primitive_uv_sphere_add, _ombrage_material("ball", (0.8, 0.6, 0.3)), (0, 0, 0.5),
+                    radius=0.8)
+        _add(bpy.ops.mesh.primitive_plane_add, _ombrage_material("floor", (0.6, 0.6, 0.6), "ambient_diffuse"),
+             (0, 0, -0.3), size=6)
+        shading.set_shading(ball, "gouraud", bscene)
+
+        def check(name):
+            bpy.context.view_layer.update()
+            configure(bscene, "cycles")  # settings only: the handlers alone bring the groups up to date
+            bscene.render.image_settings.file_format = "OPEN_EXR"
+            bscene.render.filepath = str(tmp_path / "cycles.exr")
+            bpy.ops.render.render(write_still=True)
+            m = compare(numpy_image(bscene), read_image(tmp_path / "cycles.exr"))
+            assert m["over"] <= 0.001 and m["mask"] <= 0.005, f"{name}: {m}"
+
+        check("initial")
+        key = bpy.data.objects["key"]
+        key.location = (2.5, -3.0, 2.0)
+        bpy.context.view_layer.update()
+        assert np.allclose(_param("floor", "light:key", "position"), (2.5, -3.0, 2.0))
+        check("moved")
+        key.data.color = (1.0, 0.3, 0.1)
+        key.data.ombrage.intensity = 2.0
+        key.data.ombrage.attenuation = (1.0, 0.2, 0.1)
+        bpy.context.view_layer.update()
+        assert np.allclose(_param("ball", "light:key", "color"), (1.0, 0.3, 0.1))
+        assert _param("ball", "light:key", "intensity") == pytest.approx(2.0)
+        check("recoloured")
+        spot = _light(bscene, "spot", "SPOT", (0.0, -2.0, 3.0), (0.2, 0.5, 1.0))
+        spot.rotation_euler = (0.6, 0.0, 0.0)
+        spot.data.spot_size = 1.0
+        spot.data.ombrage.concentration = 4.0
+        bpy.context.view_layer.update()
+        assert _param("ball", "light:spot", "spot_angle") == pytest.approx(0.5)
+        kept = bpy.data.materials["ball"].node_tree.nodes["Ombrage"].inputs["Diffuse"].default_value
+        assert np.allclose(kept[:3], (0.8, 0.6, 0.3)), "a rebuilt group keeps the material's values"
+        check("spot added")
+        bpy.data.objects.remove(key)
+        bpy.context.view_layer.update()
+        tree = bpy.data.materials["ball"].node_tree.nodes["Ombrage"].node_tree
+        assert not any(n.get("ombrage_source") == "light:key" for n in tree.nodes)
+        check("key deleted")
+        bscene.world = bscene.world or bpy.data.worlds.new("World")
+        bscene.world.ombrage.ambient_intensity = 0.4
+        bpy.data.materials["ball"].node_tree.nodes["Ombrage"].inputs["Shininess"].default_value = 5.0
+        check("ambient and shininess changed")
+        assert not [g.name for g in bpy.data.node_groups if g.name[-4:-3] == "." and g.name[-3:].isdigit()]
+    finally:
+        ombrage.unregister()
+
+
+RAW_CYCLES = textwrap.dedent("""
+    import sys, bpy
+    bpy.ops.wm.open_mainfile(filepath=sys.argv[-2])
+    s = bpy.context.scene
+    assert "ombrage" not in bpy.context.preferences.addons and not hasattr(bpy.types.Light, "ombrage")
+    s.render.engine = "CYCLES"
+    s.cycles.samples, s.cycles.use_denoising, s.cycles.use_adaptive_sampling = 1, False, False
+    s.cycles.pixel_filter_type, s.cycles.filter_width = "BOX", 0.01
+    s.render.image_settings.file_format = "OPEN_EXR"
+    s.render.filepath = sys.argv[-1]
+    bpy.ops.render.render(write_still=True)
+""")
+
+
+def test_saved_blend_renders_the_same_without_the_extension(tmp_path):
+    model = load_recipe("scenes/demo.toml", size=(160, 90))
+    model.render.supersample, model.render.transparent = 1, True
+    model.lights[0].halo = type(model.lights[0].halo or object)() if False else None
+    bscene = blender_scene(model)
+    with_extension = engine_image(bscene, "cycles")
+    blend = tmp_path / "demo.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    script = tmp_path / "raw.py"
+    script.write_text(RAW_CYCLES)
+    subprocess.run([sys.executable, str(script), str(blend), str(tmp_path / "raw.exr")], check=True,
+                   capture_output=True, timeout=300)
+    m = compare(with_extension, read_image(tmp_path / "raw.exr"))
+    assert m["over"] == 0.0 and m["mask"] == 0.0, m
