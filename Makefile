@@ -3,7 +3,7 @@ VENV := .venv
 LTS := .venv-lts
 PY := $(VENV)/bin/python
 
-.PHONY: demo test test-fast bench setup clean
+.PHONY: demo test test-fast bench setup extension clean
 
 setup: $(VENV)/.installed $(LTS)/.installed
 
@@ -25,8 +25,12 @@ test: $(VENV)/.installed $(LTS)/.installed
 test-fast: $(VENV)/.installed
 	$(PY) -m pytest -q -m "not bpy"
 
+# Per-platform extension zips in dist/, built by Blender's own blender_ext.py (wheels fetched into wheels/).
+extension: $(VENV)/.installed
+	$(PY) tools/make_extension.py
+
 bench: $(VENV)/.installed
 	$(PY) benchmarks/raster.py
 
 clean:
-	rm -rf out dist $(VENV) $(LTS)
+	rm -rf out dist wheels $(VENV) $(LTS)

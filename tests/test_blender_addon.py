@@ -1,0 +1,219 @@
+"""The extension in Blender: registration that leaves nothing behind, panels that draw only
+properties that exist, operators that keep the user's data, and node groups whose output matches
+a hand computation."""
+
+import types
+
+import numpy as np
+import pytest
+
+from blender_helpers import bpy, fresh
+from ombrage.pipeline import scene as S
+from ombrage.pipeline.blender import groups, materials, shading, sync
+from ombrage.pipeline.blender.extract import material_from_blender, ombrage_node
+
+pytestmark = pytest.mark.bpy
+
+
+@pytest.fixture
+def extension():
+    import ombrage
+
+    ombrage.register()
+    yield ombrage
+    ombrage.unregister()
+
+
+def _registered_state():
+    classes = {name for name in dir(bpy.types) if name.upper().startswith("OMBRAGE")}
+    handlers = {name: sum(getattr(h, "__module__", "").startswith("ombrage") for h in getattr(bpy.app.handlers, name))
+                for name in sync.HANDLERS}
+    props = {owner.__name__: [p for p in dir(owner) if p.startswith("ombrage")]
+             for owner in (bpy.types.Light, bpy.types.World, bpy.types.Scene, bpy.types.Material, bpy.types.Object)}
+    engines = [e.__name__ for e in bpy.types.RenderEngine.__subclasses__() if e.is_registered and "Ombrage" in e.__name__]
+    return classes, handlers, props, engines
+
+
+def _duplicates():
+    return [g.name for g in bpy.data.node_groups if g.name[-4:-3] == "." and g.name[-3:].isdigit()]
+
+
+def test_register_unregister_twenty_times_leaves_nothing():
+    import ombrage
+    from ombrage.pipeline.blender import properties
+
+    fresh()
+    properties.unregister()
+    before = _registered_state()
+    for _ in range(20):
+        ombrage.register()
+        assert "OMBRAGE_PT_material" in dir(bpy.types) and hasattr(bpy.types.Light, "ombrage")
+        bscene = bpy.context.scene
+        light = bpy.data.objects.new("key", bpy.data.lights.new("key", "POINT"))
+        bscene.collection.objects.link(light)
+        material = materials.new_material(S.Material(name="m"))
+        bpy.ops.mesh.primitive_cube_add()
+        bpy.context.object.data.materials.append(material)
+        shading.set_shading(bpy.context.object, "gouraud", bscene)
+        sync.sync(bscene)
+        ombrage.unregister()
+        assert _registered_state() == before
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+    assert not _duplicates()
+    properties.register()
+
+
+def test_groups_are_reused_and_rebuilt_in_place_when_stale(extension):
+    bscene = fresh()
+    light = bpy.data.objects.new("key", bpy.data.lights.new("key", "POINT"))
+    bscene.collection.objects.link(light)
+    a = materials.new_material(S.Material(name="a", model="phong"))
+    b = materials.new_material(S.Material(name="b", model="phong"))
+    tree = ombrage_node(a).node_tree
+    assert ombrage_node(b).node_tree == tree
+    tree["ombrage_version"] = "stale"
+    ombrage_node(a).inputs["Shininess"].default_value = 7.0
+    sync.sync(bscene)
+    assert tree["ombrage_version"] != "stale" and ombrage_node(a).node_tree == tree
+    assert ombrage_node(a).inputs["Shininess"].default_value == 7.0
+    assert not _duplicates()
+
+
+class Recorder:
+    """A UILayout stand-in that fails on properties and operators that do not exist."""
+
+    def __init__(self):
+        self.__dict__["calls"] = []
+
+    def __setattr__(self, name, value):
+        assert name in {"use_property_split", "use_property_decorate", "active", "enabled", "alignment",
+                        "scale_x", "scale_y", "emboss"}, name
+
+    def _layout(self, *args, **kwargs):
+        return Recorder()
+
+    row = column = box = split = grid_flow = column_flow = _layout
+
+    def prop(self, data, name, **kwargs):
+        assert data is not None, name
+        if not name.startswith("["):
+            assert name in data.bl_rna.properties, f"{data!r} has no property {name!r}"
+        self.calls.append(name)
+
+    def operator(self, idname, **kwargs):
+        module, name = idname.split(".")
+        getattr(getattr(bpy.ops, module), name).get_rna_type()  # raises for an unknown operator
+        self.calls.append(idname)
+        return types.SimpleNamespace()
+
+    def operator_menu_enum(self, idname, prop, **kwargs):
+        rna = self.operator(idname)
+        assert prop in getattr(getattr(bpy.ops, idname.split(".")[0]), idname.split(".")[1]).get_rna_type().properties
+        return rna
+
+    def label(self, **kwargs):
+        pass
+
+    separator = label
+
+
+def test_every_panel_draws_existing_properties(extension):
+    from ombrage.addon import panels
+
+    bscene = fresh()
+    bscene.world = bpy.data.worlds.new("World")
+    bpy.ops.mesh.primitive_cube_add()
+    obj = bpy.context.object
+    plain = bpy.data.materials.new("plain")
+    obj.data.materials.append(plain)
+    ombrage = materials.new_material(S.Material(name="o", model="blinn_phong"))
+    lights = [bpy.data.lights.new(kind, kind) for kind in ("POINT", "SUN", "SPOT", "AREA")]
+    contexts = [dict(object=obj, material=m, light=None, world=bscene.world, scene=bscene) for m in (plain, ombrage, None)]
+    contexts += [dict(object=obj, material=None, light=light, world=bscene.world, scene=bscene) for light in lights]
+    drawn = 0
+    for panel in panels.CLASSES:
+        for values in contexts:
+            context = types.SimpleNamespace(**values)
+            if not panel.poll(context) or (panel.bl_context == "data" and context.light is None):
+                continue
+            owner = types.SimpleNamespace(layout=Recorder())
+            panel.draw(owner, context)
+            drawn += 1
+    assert drawn >= 10
+
+
+def test_operators_are_searchable_undoable_and_keep_the_users_data(extension):
+    bscene = fresh()
+    bpy.ops.mesh.primitive_uv_sphere_add()
+    obj = bpy.context.object
+    obj.modifiers.new("Bevel", "BEVEL")
+    obj.data.attributes.new("mine", "FLOAT", "POINT")
+    principled = bpy.data.materials.new("painted")
+    if bpy.app.version < (5, 0, 0):
+        principled.use_nodes = True
+    bsdf = principled.node_tree.nodes["Principled BSDF"]
+    bsdf.inputs["Base Color"].default_value = (0.6, 0.2, 0.1, 1.0)
+    bsdf.inputs["Roughness"].default_value = 0.5
+    bsdf.inputs["Alpha"].default_value = 0.7
+    obj.data.materials.append(principled)
+    for op in (bpy.ops.ombrage.convert_material, bpy.ops.ombrage.set_shading):
+        rna = op.get_rna_type()
+        assert rna.name and rna.description  # what F3 search lists and shows as the tooltip
+    from ombrage.addon.operators import OMBRAGE_OT_convert_material, OMBRAGE_OT_set_shading
+
+    assert {"REGISTER", "UNDO"} <= OMBRAGE_OT_convert_material.bl_options
+    assert {"REGISTER", "UNDO"} <= OMBRAGE_OT_set_shading.bl_options
+    assert bpy.ops.ombrage.convert_material(model="phong") == {"FINISHED"}
+    converted = material_from_blender(principled)
+    assert np.allclose(converted.diffuse, (0.6, 0.2, 0.1)) and np.allclose(converted.ambient, (0.6, 0.2, 0.1))
+    assert converted.alpha == pytest.approx(0.7)
+    assert converted.shininess == pytest.approx(2 / 0.25 ** 2 - 2, rel=1e-5)  # α = roughness² = 0.25
+    assert "Principled BSDF" in principled.node_tree.nodes  # kept, only unlinked from the output
+    for mode in ("flat", "gouraud", "phong", "flat"):
+        assert bpy.ops.ombrage.set_shading(mode=mode) == {"FINISHED"}
+        assert obj.ombrage_shading == mode
+    assert [m.name for m in obj.modifiers] == ["Bevel", "Ombrage Shading"]
+    obj.ombrage_shading = "phong"
+    assert [m.name for m in obj.modifiers] == ["Bevel"]
+    assert "mine" in obj.data.attributes and obj.data.materials[0] == principled
+    principled.ombrage_specular = False
+    assert not principled.ombrage_specular and principled.ombrage_diffuse
+    principled.ombrage_specular = True
+    principled.ombrage_model = "ambient"
+    assert principled.ombrage_model == "ambient" and not principled.ombrage_diffuse
+    assert material_from_blender(principled).alpha == pytest.approx(0.7)  # values survive model changes
+
+
+def test_flat_geometry_nodes_match_a_hand_computation(extension):
+    """One triangle in z = 0 under a point light: I = e + p_a·I_a + F·p_d·I_l·(N·L) + F·p_s·I_l·spec."""
+    bscene = fresh()
+    bscene.world = bpy.data.worlds.new("World")
+    bscene.world.ombrage.ambient_color, bscene.world.ombrage.ambient_intensity = (1.0, 1.0, 1.0), 0.5
+    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    cam.location = (1.0 / 3, 1.0 / 3, 5.0)  # straight above the centroid: V = +Z
+    bscene.collection.objects.link(cam)
+    bscene.camera = cam
+    light = bpy.data.objects.new("key", bpy.data.lights.new("key", "POINT"))
+    light.location = (1.0 / 3 + 1.0, 1.0 / 3, 1.0)  # L = (1, 0, 1)/√2, d = √2
+    light.data.color = (1.0, 0.5, 0.25)
+    light.data.ombrage.intensity = 2.0
+    light.data.ombrage.attenuation = (1.0, 0.5, 0.25)
+    bscene.collection.objects.link(light)
+    me = bpy.data.meshes.new("tri")
+    me.from_pydata([(0, 0, 0), (1, 0, 0), (0, 1, 0)], [], [(0, 1, 2)])
+    obj = bpy.data.objects.new("tri", me)
+    bscene.collection.objects.link(obj)
+    m = S.Material(name="m", model="blinn_phong", ambient=np.array([0.2, 0.2, 0.2]), diffuse=np.array([0.5, 0.5, 0.5]),
+                   specular=np.array([0.4, 0.4, 0.4]), shininess=8.0, emission=np.array([0.01, 0.02, 0.03]))
+    me.materials.append(materials.new_material(m))
+    shading.set_shading(obj, "flat", bscene)
+    sync.sync(bscene)
+    evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
+    color = np.array(evaluated.attributes[groups.SHADE_ATTRIBUTE].data[0].color[:3])
+    d = np.sqrt(2.0)
+    F = 1 / (1 + 0.5 * d + 0.25 * d * d)
+    n_dot_l = 1 / np.sqrt(2)
+    n_dot_h = np.cos(np.pi / 8)  # H halfway between +Z and 45°
+    I_l = 2.0 * np.array([1.0, 0.5, 0.25])
+    expected = np.array([0.01, 0.02, 0.03]) + 0.2 * 0.5 + F * (0.5 * I_l * n_dot_l + 0.4 * I_l * n_dot_h ** 8)
+    assert np.allclose(color, expected, atol=2e-6)
