@@ -16,11 +16,11 @@ $(LTS)/.installed: requirements/lock-py311-lts.txt pyproject.toml tools/make-ven
 demo: $(VENV)/.installed
 	$(VENV)/bin/ombrage render scenes/demo.toml --out out/demo
 
-# bpy 5.3 (Python 3.13) runs everything; the bpy 4.5 LTS venv (Python 3.11, numpy 1.26) reruns
-# the pure tests so the pipeline keeps working inside Blender 4.5's Python.
+# Everything runs twice: bpy 5.3 (Python 3.13, NumPy 2) and the bpy 4.5 LTS compatibility run
+# (Python 3.11, NumPy 1.26, engine id BLENDER_EEVEE_NEXT), extension build and install included.
 test: $(VENV)/.installed $(LTS)/.installed
 	$(PY) -m pytest -q
-	$(LTS)/bin/python -m pytest -q -m "not bpy" -p no:cacheprovider
+	$(LTS)/bin/python -m pytest -q -p no:cacheprovider
 
 test-fast: $(VENV)/.installed
 	$(PY) -m pytest -q -m "not bpy"

@@ -40,3 +40,19 @@ def pytest_terminal_summary(terminalreporter):
     write(f"{'scene':34} {'engines':16} {'worst /255':>10} {'at':>10} {'over 2/255':>11} {'mask diff':>10}")
     for name, pair, m in helpers.RESULTS:
         write(f"{name:34} {pair[:16]:16} {m['worst']:10.2f} {str(m['at']):>10} {m['over']:11.5%} {m['mask']:10.5%}")
+
+
+def pytest_unconfigure(config):
+    """bpy 4.5's module can hang at interpreter exit after a render; leave without its teardown."""
+    bpy = __import__("sys").modules.get("bpy")
+    if bpy is not None and bpy.app.version < (5, 0, 0):
+        import os
+        import sys
+
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(getattr(config, "_ombrage_status", 0))
+
+
+def pytest_sessionfinish(session, exitstatus):
+    session.config._ombrage_status = int(exitstatus)

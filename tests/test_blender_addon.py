@@ -40,10 +40,11 @@ def _duplicates():
 
 def test_register_unregister_twenty_times_leaves_nothing():
     import ombrage
-    from ombrage.pipeline.blender import properties
+    from ombrage.pipeline.blender import numpy_engine, properties
 
     fresh()
-    properties.unregister()
+    properties.unregister()  # headless helpers register these two on their own
+    numpy_engine.unregister()
     before = _registered_state()
     for _ in range(20):
         ombrage.register()

@@ -3,7 +3,6 @@ several materials, instances, negative scale, hidden objects, modifiers), the Nu
 engine, the recipe round trip, the scene sync of lights and values, and .blend files that render
 the same without the extension."""
 
-import json
 import subprocess
 import sys
 import textwrap
@@ -55,8 +54,8 @@ def _add(op, material, location, **kw):
 
 
 def test_depsgraph_translation_matches_cycles():
-    """Ngons, custom normals, two materials on one mesh, a collection instanced twice, negative
-    scale, a user's modifier under the shading modifier, and an object hidden from render."""
+    """Ngons, custom normals on a mirrored object, two materials on one mesh, a collection
+    instanced twice, a user's modifier under the shading modifier, an object hidden from render."""
     bscene = fresh()
     _camera(bscene)
     _light(bscene, "key")
@@ -70,6 +69,7 @@ def test_depsgraph_translation_matches_cycles():
     rng = np.random.default_rng(1)
     n = rng.normal(size=(len(custom.data.loops), 3)) * 0.3 + np.array([0.0, -1.0, 0.3])
     custom.data.normals_split_custom_set((n / np.linalg.norm(n, axis=1, keepdims=True)).tolist())
+    custom.scale = (-1.0, 1.0, 1.0)  # mirrored: reversed winding, normals through the inverse transpose
     shading.set_shading(custom, "gouraud", bscene)
     two = _add(bpy.ops.mesh.primitive_cube_add, red, (0.6, 0, 0.8), size=0.8, rotation=(0.5, 0.4, 0.3))
     two.data.materials.append(blue)
@@ -104,14 +104,18 @@ def test_depsgraph_translation_matches_cycles():
 
 
 def test_numpy_engine_renders_from_blender_equal_to_the_recipe(tmp_path):
-    """F12 / bpy.ops.render.render with the Ombrage engine renders the recipe as the foundation
-    path does (given the float32 values Blender stores: the recipe is rounded the same way)."""
+    """F12 / bpy.ops.render.render with the Ombrage engine (resolution percentage honoured)
+    renders the recipe as the foundation path does, given the float32 values Blender stores (the
+    recipe is rounded the same way: a camera rotated by one float32 step moves a highlight by
+    more than 1e-5)."""
     import ombrage
 
     model = load_recipe("scenes/demo.toml", size=(160, 90))
     model.render.supersample = 1
     model.render.transparent = True
     bscene = blender_scene(model)
+    bscene.render.resolution_x, bscene.render.resolution_y = 320, 180
+    bscene.render.resolution_percentage = 50  # renders at 160 × 90
     ombrage.register()
     try:
         bscene.render.engine = "OMBRAGE_NUMPY"
@@ -230,3 +234,21 @@ def test_saved_blend_renders_the_same_without_the_extension(tmp_path):
                    capture_output=True, timeout=300)
     m = compare(with_extension, read_image(tmp_path / "raw.exr"))
     assert m["over"] == 0.0 and m["mask"] == 0.0, m
+
+
+def test_cli_renders_recipes_with_blender_engines_and_blend_files(tmp_path, capsys):
+    from ombrage.pipeline.cli import main
+
+    blend = tmp_path / "demo.blend"
+    assert main(["render", "scenes/demo.toml", "--engine", "cycles", "--engine", "numpy", "--size", "96x54",
+                 "--out", str(tmp_path / "a"), "--blend", str(blend)]) == 0
+    assert blend.exists()
+    assert main(["render", str(blend), "--engine", "numpy", "--out", str(tmp_path / "b")]) == 0
+    cycles = read_image(tmp_path / "a" / "demo.cycles.exr")
+    from_blend = read_image(tmp_path / "b" / "demo.numpy.exr")
+    assert cycles.shape == from_blend.shape == (54, 96, 4)
+    m = compare(from_blend, cycles)
+    # the recipe supersamples 2×2: NumPy averages a grid, Cycles four random samples; interiors agree
+    assert m["mask"] < 0.05 and np.median(np.abs(from_blend - cycles)) < 1e-3
+    assert main(["render", str(tmp_path / "missing.blend"), "--engine", "numpy"]) == 2
+    assert "missing.blend: no such .blend file" in capsys.readouterr().err

@@ -162,6 +162,8 @@ def scene_from_depsgraph(depsgraph, width, height, transparent=False):
         if depsgraph.mode != "RENDER" and _hidden_from_render(inst):
             continue
         if obj.type == "LIGHT":
+            if inst.is_instance:  # the node groups read the scene's own light objects only
+                continue
             light = light_from_object(obj, inst.matrix_world)
             if light is not None:
                 out.lights.append(light)
