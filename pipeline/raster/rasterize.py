@@ -39,12 +39,12 @@ def _setup(clip, width, height):
 
 
 def _planes(x, y):
-    """Per corner i, (A, B, C) with λ_i = A·x + B·y + C at screen point (x, y), from the exact
-    (unsnapped) corners."""
+    """For corners 0 and 1, (A, B, C) with λ_i = A·x + B·y + C at screen point (x, y), from the
+    exact (unsnapped) corners."""
     x1, y1, x2, y2 = np.roll(x, -1, 1), np.roll(y, -1, 1), np.roll(x, -2, 1), np.roll(y, -2, 1)
     area = (x[:, 1] - x[:, 0]) * (y[:, 2] - y[:, 0]) - (x[:, 2] - x[:, 0]) * (y[:, 1] - y[:, 0])
     inv = np.divide(1.0, area, out=np.zeros_like(area), where=area != 0)[:, None]
-    return np.stack([(y1 - y2) * inv, (x2 - x1) * inv, (x1 * y2 - x2 * y1) * inv], -1)
+    return np.stack([(y1 - y2) * inv, (x2 - x1) * inv, (x1 * y2 - x2 * y1) * inv], -1)[:, :2]
 
 
 def _min3(a):
@@ -90,8 +90,9 @@ def _chunk_fragments(sel, nx, ny, i0, j0, e0, sa, sb, planes, width):
     inside = (e[0] >= 0) & (e[1] >= 0) & (e[2] >= 0)
     t, dx, dy = t[inside], dx[inside], dy[inside]
     px, py = (i0[t] + dx + 0.5)[:, None], (j0[t] + dy + 0.5)[:, None]
-    p = planes[t]
-    lam = p[:, :, 0] * px + p[:, :, 1] * py + p[:, :, 2]
+    p = planes[t]  # two corners' planes: the third barycentric is what they leave
+    lam01 = p[:, :, 0] * px + p[:, :, 1] * py + p[:, :, 2]
+    lam = np.concatenate([lam01, 1.0 - lam01.sum(1, keepdims=True)], 1)
     pixel = (j0[t] + dy) * width + i0[t] + dx
     return t, pixel, lam
 
