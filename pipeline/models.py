@@ -137,10 +137,15 @@ def view_vector(o, eye, backward, orthographic, P):
     return o.vadd(towards_eye, o.scale(o.normalize(backward), orthographic))
 
 
+def viewer_side(o, N_g, V):
+    """+1 where the viewer V is on the side the geometric normal N_g points to, −1 behind."""
+    return o.sub(1.0, o.mul(o.greater(0.0, o.dot(N_g, V)), 2.0))
+
+
 def facing(o, N, N_g, V):
     """N turned to the viewer's side of the surface whose geometric normal is N_g: a surface seen
     from behind is lit on that side, as Cycles does."""
-    return o.scale(N, o.sub(1.0, o.mul(o.greater(0.0, o.dot(N_g, V)), 2.0)))
+    return o.scale(N, viewer_side(o, N_g, V))
 
 
 def transparency(o, t, front, behind):

@@ -252,3 +252,29 @@ def test_cli_renders_recipes_with_blender_engines_and_blend_files(tmp_path, caps
     assert m["mask"] < 0.05 and np.median(np.abs(from_blend - cycles)) < 1e-3
     assert main(["render", str(tmp_path / "missing.blend"), "--engine", "numpy"]) == 2
     assert "missing.blend: no such .blend file" in capsys.readouterr().err
+
+
+def test_sync_settles_after_one_update():
+    """The handler writes only what changed: once synced, depsgraph updates stop (no loop in the UI)."""
+    import ombrage
+
+    model = load_recipe("scenes/demo.toml", size=(64, 36))
+    ombrage.register()
+    try:
+        blender_scene(model)
+        bpy.context.view_layer.update()
+        updates = []
+        record = lambda scene, depsgraph: updates.append(len(depsgraph.updates))  # noqa: E731
+        bpy.app.handlers.depsgraph_update_post.append(record)
+        try:
+            for _ in range(3):
+                bpy.context.view_layer.update()
+            assert updates == []
+            bpy.data.objects["key"].location.x += 1.0
+            for _ in range(3):
+                bpy.context.view_layer.update()
+            assert len(updates) == 1
+        finally:
+            bpy.app.handlers.depsgraph_update_post.remove(record)
+    finally:
+        ombrage.unregister()

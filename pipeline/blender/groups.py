@@ -15,7 +15,7 @@ from types import SimpleNamespace
 
 from .. import models
 from ..models import MODEL_TERMS, Terms
-from .nodeops import NodeOps, get_or_create
+from .nodeops import COLUMN, NodeOps, get_or_create
 
 SHADE_ATTRIBUTE = "ombrage_shade"  # the flat / Gouraud colour
 SHADED_FLAG = "ombrage_shaded"  # 1 where that colour exists: a missing attribute reads 0 in both engines
@@ -127,7 +127,7 @@ def material_group(node_groups, model, terms, law, lights):
                       attribute_type="GEOMETRY").outputs["Fac"]
         color = o.vadd(o.scale(I, o.sub(1.0, flag)), o.scale(stored, flag))
         emission = o.node("ShaderNodeEmission", [("Color", color), ("Strength", 1.0)])
-        transparent = o.node("ShaderNodeBsdfTransparent", column=emission.location.x // 180)
+        transparent = o.node("ShaderNodeBsdfTransparent", column=int(emission.location.x // COLUMN))
         mix = o.node("ShaderNodeMixShader", [(0, given["Alpha"]), (1, transparent.outputs[0]),
                                             (2, emission.outputs[0])])
         o.node("NodeGroupOutput", [(0, mix.outputs[0])]).is_active_output = True

@@ -25,19 +25,21 @@ HALO_PREFIX = "Ombrage Halo · "
 HALO_SEGMENTS = (128, 64)
 
 
+def _assign(socket, value):
+    """Set a socket's value unless it holds it already (at its float32 precision): an unneeded
+    write would trigger another depsgraph update, and the handler would never settle."""
+    if not np.array_equal(np.float32(tuple(socket.default_value) if np.ndim(value) else socket.default_value),
+                          np.float32(value)):
+        socket.default_value = value
+
+
 def write_param(node, value):
-    """Set a parameter node to `value` unless it already holds it."""
+    """Set a parameter node (a Combine XYZ for vectors, a Value node for scalars) to `value`."""
     if node.bl_idname == "ShaderNodeCombineXYZ":
         for socket, v in zip(node.inputs, np.asarray(value, float)):
-            if socket.default_value != v:
-                socket.default_value = v
-    elif node.outputs[0].default_value != float(value):
-        node.outputs[0].default_value = float(value)
-
-
-def write_param_socket(socket, value):
-    if tuple(socket.default_value) != tuple(value):
-        socket.default_value = value
+            _assign(socket, float(v))
+    else:
+        _assign(node.outputs[0], float(value))
 
 
 def write_params(tree, values):
@@ -130,7 +132,7 @@ def _sync_halos(bscene, lights):
         _set(obj, "matrix_world", Matrix.Translation(light.position))
         emission = next(n for n in obj.data.materials[0].node_tree.nodes if n.bl_idname == "ShaderNodeEmission")
         density = models.halo_density(numpy_ops, light)
-        write_param_socket(emission.inputs["Color"], (*density, 1.0))
+        _assign(emission.inputs["Color"], (*density, 1.0))
         wanted[obj.name] = obj
     for obj in [o for o in bscene.objects if "ombrage_halo" in o and o.name not in wanted]:
         mesh, material = obj.data, obj.data.materials[0] if obj.data.materials else None

@@ -94,10 +94,9 @@ def _object_soup(obj, camera):
         towards_viewer = camera.position - positions[:, 0]
     else:
         towards_viewer = camera.matrix[:3, 2]
-    corner_world = models.facing(numpy_ops, _unit(corner_n @ normal_matrix), geometric[:, None],
-                                 np.expand_dims(towards_viewer, -2))
-    facet_world = models.facing(numpy_ops, _unit(facet_n @ normal_matrix)[mesh.polygons], geometric,
-                                towards_viewer)
+    side = models.viewer_side(numpy_ops, geometric, towards_viewer)
+    corner_world = _unit(corner_n @ normal_matrix) * side[:, None, None]
+    facet_world = _unit(facet_n @ normal_matrix)[mesh.polygons] * side[:, None]
     centroids = (_cached(mesh, "_centroids", facet_centroids) @ m3.T + shift)[mesh.polygons] if obj.shading == "flat" else None
     return positions, corner_world, facet_world, centroids
 
