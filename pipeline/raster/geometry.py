@@ -82,6 +82,15 @@ def _normals(mesh):
     return facet_n, corner_n
 
 
+def _to_world(normals, normal_matrix, unit):
+    """Normals carried to the world and renormalized; unit normals under a rotation with uniform
+    scale only need rescaling (a full renormalization of 3M corner normals costs 0.1 s)."""
+    gram = normal_matrix @ normal_matrix.T
+    if unit and np.allclose(gram, gram[0, 0] * np.eye(3), rtol=0.0, atol=1e-12 * gram[0, 0]):
+        return normals @ (normal_matrix / np.sqrt(gram[0, 0]))
+    return _unit(normals @ normal_matrix)
+
+
 def _object_soup(obj, camera):
     mesh = obj.mesh
     m3, shift = obj.matrix[:3, :3], obj.matrix[:3, 3]
@@ -95,8 +104,8 @@ def _object_soup(obj, camera):
     else:
         towards_viewer = camera.matrix[:3, 2]
     side = models.viewer_side(numpy_ops, geometric, towards_viewer)
-    corner_world = _unit(corner_n @ normal_matrix) * side[:, None, None]
-    facet_world = _unit(facet_n @ normal_matrix)[mesh.polygons] * side[:, None]
+    corner_world = _to_world(corner_n, normal_matrix, mesh.normals is None) * side[:, None, None]
+    facet_world = _to_world(facet_n, normal_matrix, True)[mesh.polygons] * side[:, None]
     centroids = (_cached(mesh, "_centroids", facet_centroids) @ m3.T + shift)[mesh.polygons] if obj.shading == "flat" else None
     return positions, corner_world, facet_world, centroids
 
