@@ -1,6 +1,11 @@
 """NumPy, Cycles and EEVEE render the same Blender scenes alike (pixel-centre sampling, compared in
 scene-linear float after the sRGB transfer): every model × shading mode, four meshes, point / sun /
-spot lights with attenuation, three coloured lights, emission, transparency and halo."""
+spot lights with attenuation, three coloured lights, emission, transparency and halo. Each scene is
+also saved, and renders the same in Cycles with the extension disabled."""
+
+import subprocess
+import sys
+import textwrap
 
 import numpy as np
 import pytest
@@ -42,8 +47,22 @@ def _place(x, z, scale=1.0, rotation=(20.0, 15.0, 30.0)):
     return m
 
 
+SAVED = []  # (.blend, its Cycles image) of every scene, rendered again without the extension at the end
+
+
+@pytest.fixture(scope="module", autouse=True)
+def saved_dir(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("saved")
+    _render_all.folder = folder
+    return folder
+
+
 def _render_all(bscene, engines=ENGINES):
-    return {e: engine_image(bscene, e) for e in engines}
+    images = {e: engine_image(bscene, e) for e in engines}
+    blend = _render_all.folder / f"scene{len(SAVED)}.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    SAVED.append((blend, images["cycles"]))
+    return images
 
 
 def test_every_model_in_every_shading_mode():
@@ -136,3 +155,32 @@ def test_halo_cycles_exact_eevee_measured():
     assert_equal("halo", images, pairs=(("numpy", "cycles"),))
     RESULTS.append(("halo", "numpy/eevee (not asserted: EEVEE volumes are approximate)",
                     compare(images["numpy"], images["eevee"])))
+
+
+RAW_CYCLES = textwrap.dedent("""
+    import sys, bpy
+    assert "bl_ext.user_default.ombrage" not in bpy.context.preferences.addons
+    for blend in sys.argv[sys.argv.index("--") + 1:]:
+        bpy.ops.wm.open_mainfile(filepath=blend)
+        assert not hasattr(bpy.types.Light, "ombrage")  # no Ombrage code in this process
+        s = bpy.context.scene
+        s.render.engine = "CYCLES"  # the file keeps Ombrage's comparable Cycles settings
+        s.render.image_settings.file_format = "OPEN_EXR"
+        s.render.filepath = blend + ".raw.exr"
+        bpy.ops.render.render(write_still=True)
+""")
+
+
+def test_saved_scenes_render_the_same_without_the_extension(saved_dir):
+    """Every scene above, saved to .blend and reopened in a Blender with no Ombrage code, renders
+    the same in Cycles: the node groups, attributes and halo volumes live in the file."""
+    from ombrage.pipeline.imageio import read_image
+
+    assert len(SAVED) >= 6, "run with the scenes above"
+    script = saved_dir / "raw.py"
+    script.write_text(RAW_CYCLES)
+    subprocess.run([sys.executable, str(script), "--", *(str(b) for b, _ in SAVED)], check=True,
+                   capture_output=True, timeout=600)
+    for blend, cycles in SAVED:
+        m = compare(cycles, read_image(f"{blend}.raw.exr"))
+        assert m["over"] == 0.0 and m["mask"] == 0.0, f"{blend.name}: {m}"

@@ -1,11 +1,6 @@
 """What Blender holds reaches every engine: the depsgraph translation (ngons, custom normals,
 several materials, instances, negative scale, hidden objects, modifiers), the NumPy render
-engine, the recipe round trip, the scene sync of lights and values, and .blend files that render
-the same without the extension."""
-
-import subprocess
-import sys
-import textwrap
+engine, the recipe round trip, the scene sync of lights and values, and the command line."""
 
 import numpy as np
 import pytest
@@ -204,36 +199,6 @@ def test_lights_and_values_reach_every_material_headless(tmp_path):
         assert not [g.name for g in bpy.data.node_groups if g.name[-4:-3] == "." and g.name[-3:].isdigit()]
     finally:
         ombrage.unregister()
-
-
-RAW_CYCLES = textwrap.dedent("""
-    import sys, bpy
-    bpy.ops.wm.open_mainfile(filepath=sys.argv[-2])
-    s = bpy.context.scene
-    assert "ombrage" not in bpy.context.preferences.addons and not hasattr(bpy.types.Light, "ombrage")
-    s.render.engine = "CYCLES"
-    s.cycles.samples, s.cycles.use_denoising, s.cycles.use_adaptive_sampling = 1, False, False
-    s.cycles.pixel_filter_type, s.cycles.filter_width = "BOX", 0.01
-    s.render.image_settings.file_format = "OPEN_EXR"
-    s.render.filepath = sys.argv[-1]
-    bpy.ops.render.render(write_still=True)
-""")
-
-
-def test_saved_blend_renders_the_same_without_the_extension(tmp_path):
-    model = load_recipe("scenes/demo.toml", size=(160, 90))
-    model.render.supersample, model.render.transparent = 1, True
-    model.lights[0].halo = type(model.lights[0].halo or object)() if False else None
-    bscene = blender_scene(model)
-    with_extension = engine_image(bscene, "cycles")
-    blend = tmp_path / "demo.blend"
-    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
-    script = tmp_path / "raw.py"
-    script.write_text(RAW_CYCLES)
-    subprocess.run([sys.executable, str(script), str(blend), str(tmp_path / "raw.exr")], check=True,
-                   capture_output=True, timeout=300)
-    m = compare(with_extension, read_image(tmp_path / "raw.exr"))
-    assert m["over"] == 0.0 and m["mask"] == 0.0, m
 
 
 def test_cli_renders_recipes_with_blender_engines_and_blend_files(tmp_path, capsys):
