@@ -13,6 +13,9 @@ from . import scene as S
 from .meshes.files import MeshFileError, read_mesh
 from .meshes.primitives import PRIMITIVES
 from .models import MODEL_TERMS, Terms
+from .texture import Sampler
+from .texture.images import load_texture
+from .uv.project import AXES, PROJECTIONS, project
 
 
 class RecipeError(ValueError):
@@ -53,9 +56,11 @@ def _strings(v):
 
 
 VEC2, VEC3 = _numbers(2), _numbers(3)
+TEXTURE = {"image": _string, "wrap": _string, "wrap_s": _string, "wrap_t": _string, "min_filter": _string,
+           "mag_filter": _string, "lod_bias": _number, "modulate_ambient": _boolean}
 MATERIAL = {"name": _string, "model": _string, "terms": _strings, "specular_law": _string,
             "ambient": VEC3, "diffuse": VEC3, "specular": VEC3, "shininess": _number,
-            "emission": VEC3, "alpha": _number}
+            "emission": VEC3, "alpha": _number, "textures": {kind: TEXTURE for kind in S.TEXTURE_KINDS}}
 HALO = {"radius": _number, "strength": _number}
 MESH_OPTIONS = {"segments": _integer, "rings": _integer, "subdivisions": _integer, "vertices": _integer,
                 "major_segments": _integer, "minor_segments": _integer, "size": _number, "radius": _number,
@@ -70,7 +75,9 @@ SCHEMA = {
                 "intensity": _number, "attenuation": VEC3, "spot_angle": _number,
                 "spot_exponent": _number, "halo": HALO}],
     "objects": [{"name": _string, "mesh": _string, **MESH_OPTIONS, "location": VEC3, "rotation": VEC3,
-                 "scale": VEC3, "shading": _string, "interpolation": _string, "material": MATERIAL,
+                 "scale": VEC3, "shading": _string, "interpolation": _string, "uv": _string, "uv_axis": _string,
+                 "uv_scale": VEC2,
+                 "material": MATERIAL,
                  "materials": [MATERIAL]}],
 }
 
@@ -131,6 +138,7 @@ def _transform(location, rotation, scale):
 class _Builder:
     def __init__(self, path):
         self.path = Path(path)
+        self.textures = {}  # image name -> Texture: each image loaded (and its pyramid built) once
 
     def fail(self, key, problem):
         raise RecipeError(f"{self.path}: {key}: {problem}")
@@ -170,8 +178,23 @@ class _Builder:
             terms = Terms(**{name: name in d["terms"] for name in Terms.__dataclass_fields__})
         if model not in MODEL_TERMS:
             self.fail(f"{where}.model", f"{model!r} is not one of {', '.join(MODEL_TERMS)}")
-        fields = {k: v for k, v in d.items() if k not in ("terms", "model")}
-        return S.Material(**{"name": where, **fields, "model": model, "terms": terms})
+        fields = {k: v for k, v in d.items() if k not in ("terms", "model", "textures")}
+        textures = {kind: self.texture_map(f"{where}.textures.{kind}", t) for kind, t in d.get("textures", {}).items()}
+        return S.Material(**{"name": where, **fields, "model": model, "terms": terms, "textures": textures})
+
+    def texture_map(self, where, d):
+        if "image" not in d:
+            self.fail(f"{where}.image", "missing (a file, builtin:checker or builtin:uvgrid)")
+        try:
+            if d["image"] not in self.textures:
+                self.textures[d["image"]] = load_texture(d["image"], base=self.path.parent)
+        except (OSError, ValueError) as e:
+            self.fail(f"{where}.image", str(e))
+        wrap = d.get("wrap", "repeat")
+        sampler = Sampler(wrap_s=d.get("wrap_s", wrap), wrap_t=d.get("wrap_t", wrap),
+                          min_filter=d.get("min_filter", "linear_mipmap_linear"),
+                          mag_filter=d.get("mag_filter", "linear"), lod_bias=d.get("lod_bias", 0.0))
+        return S.TextureMap(self.textures[d["image"]], sampler, d.get("modulate_ambient", True))
 
     def mesh(self, where, d):
         kind = d.get("mesh", "cube")
@@ -202,6 +225,18 @@ class _Builder:
         materials = [self.material(f"{where}.material" if "materials" not in d else f"{where}.materials[{k}]", m)
                      for k, m in enumerate(raw)]
         mesh = self.mesh(where, d)
+        projection = d.get("uv", "mesh")
+        if projection not in ("mesh",) + PROJECTIONS:
+            self.fail(f"{where}.uv", f"{projection!r} is not one of mesh, {', '.join(PROJECTIONS)}")
+        axis = d.get("uv_axis", "z")
+        if axis not in AXES:
+            self.fail(f"{where}.uv_axis", f"{axis!r} is not one of {', '.join(AXES)}")
+        if projection != "mesh":
+            mesh.uvs = project(projection, mesh.positions, mesh.triangles, axis)
+        if "uv_scale" in d:
+            if mesh.uvs is None:
+                self.fail(f"{where}.uv_scale", "the mesh has no texture coordinates to scale (set uv)")
+            mesh.uvs = mesh.uvs * d["uv_scale"]
         matrix = _transform(d.get("location", np.zeros(3)), d.get("rotation", np.zeros(3)),
                             d.get("scale", np.ones(3)))
         return S.Object(name=d.get("name", f"object{i}"), mesh=mesh, matrix=matrix, materials=materials,

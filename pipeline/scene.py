@@ -70,6 +70,19 @@ class Light:
 
 
 @dataclass
+class TextureMap:
+    """A texture applied to a material (course §9.2): `texture` (pipeline.texture.Texture) read
+    through `sampler`; a diffuse map modulates p_d, and p_a too when `modulate_ambient`."""
+
+    texture: object
+    sampler: object
+    modulate_ambient: bool = True
+
+
+TEXTURE_KINDS = ("diffuse",)
+
+
+@dataclass
 class Material:
     name: str = "material"
     model: str = "blinn_phong"
@@ -81,6 +94,7 @@ class Material:
     shininess: float = 32.0  # n
     emission: np.ndarray = field(default_factory=lambda: np.zeros(3))
     alpha: float = 1.0  # t: 1 opaque, 0 fully transparent
+    textures: dict = field(default_factory=dict)  # kind (TEXTURE_KINDS) -> TextureMap
 
     @property
     def active_terms(self) -> Terms:

@@ -3,7 +3,7 @@
 import numpy as np
 
 from .models import MODEL_TERMS, SPECULAR_LAWS
-from .scene import INTERPOLATIONS, LIGHT_TYPES, PROJECTIONS, SHADING_MODES, SceneError
+from .scene import INTERPOLATIONS, LIGHT_TYPES, PROJECTIONS, SHADING_MODES, TEXTURE_KINDS, SceneError
 
 
 def _fail(where, field, problem):
@@ -84,6 +84,13 @@ def validate_material(where, mat):
     alpha = _finite(where, "alpha", mat.alpha, ())
     if not 0.0 <= alpha <= 1.0:
         _fail(where, "alpha", f"must be in [0, 1] (got {float(alpha)})")
+    for kind, texture_map in mat.textures.items():
+        _choice(where, "textures", kind, TEXTURE_KINDS)
+        try:
+            texture_map.sampler.validate(f"textures.{kind}")
+        except ValueError as e:
+            raise SceneError(f"{where}: {e}") from None
+        _finite(where, f"textures.{kind}.sampler.lod_bias", texture_map.sampler.lod_bias, ())
 
 
 def validate_mesh(where, mesh, n_materials):
@@ -112,6 +119,9 @@ def validate_object(obj):
         _fail(where, "materials", "needs at least one material")
     for mat in obj.materials:
         validate_material(f"{where}: material '{mat.name}'", mat)
+        if mat.textures and obj.mesh.uvs is None:
+            _fail(f"{where}: material '{mat.name}'", "textures",
+                  "the mesh has no texture coordinates (give the object a uv projection)")
     validate_mesh(where, obj.mesh, len(obj.materials))
 
 

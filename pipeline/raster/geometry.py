@@ -26,6 +26,7 @@ class Soup:
     shading: np.ndarray  # (T,) index into SHADING_MODES, per material
     affine: np.ndarray  # (T,) bool
     material_shading: np.ndarray  # (M,) shading mode of each material entry
+    uvs: np.ndarray | None = None  # (T, 3, 2) texture coordinates, when any mesh has them
 
 
 def _unit(v):
@@ -127,5 +128,9 @@ def build_soup(scene):
         return Soup(z, z, z[:, 0], z[:, 0], np.zeros(0, int), [], np.zeros(0, int), np.zeros(0, bool),
                     np.zeros(0, int))
     cat = lambda k: np.concatenate([p[k] if p[k] is not None else np.zeros_like(p[2]) for p in parts])
+    meshes = [obj.mesh for obj in scene.objects if len(obj.mesh.triangles)]
+    uvs = None
+    if any(m.uvs is not None for m in meshes):
+        uvs = np.concatenate([m.uvs if m.uvs is not None else np.zeros((len(m.triangles), 3, 2)) for m in meshes])
     return Soup(cat(0), cat(1), cat(2), cat(3), np.concatenate(material_ids), materials,
-                np.concatenate(shading), np.concatenate(affine), np.array(material_shading))
+                np.concatenate(shading), np.concatenate(affine), np.array(material_shading), uvs)

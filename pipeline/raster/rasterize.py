@@ -26,25 +26,34 @@ class Fragments:
 
 def _setup(clip, width, height):
     """Snapped screen corners, oriented counter-clockwise on screen, and the kept triangles."""
-    w = clip[:, :, 3]
-    x = (clip[:, :, 0] / w + 1) * (width / 2)
-    y = (1 - clip[:, :, 1] / w) * (height / 2)
+    x, y = _screen(clip, width, height)
     X = np.rint(x * SUBPIXEL).astype(np.int64)
     Y = np.rint(y * SUBPIXEL).astype(np.int64)
     area = (X[:, 1] - X[:, 0]) * (Y[:, 2] - Y[:, 0]) - (X[:, 2] - X[:, 0]) * (Y[:, 1] - Y[:, 0])
     flip = area < 0
     for a in (X, Y, x, y):
         a[flip] = a[flip][:, [0, 2, 1]]
-    return X, Y, np.abs(area), flip, _planes(x, y)
+    return X, Y, np.abs(area), flip, _planes(x, y, corners=2)
 
 
-def _planes(x, y):
-    """For corners 0 and 1, (A, B, C) with λ_i = A·x + B·y + C at screen point (x, y), from the
-    exact (unsnapped) corners."""
+def _screen(clip, width, height):
+    """Exact screen positions (pixels, row 0 at the top) of clip-space corners."""
+    w = clip[:, :, 3]
+    return (clip[:, :, 0] / w + 1) * (width / 2), (1 - clip[:, :, 1] / w) * (height / 2)
+
+
+def _planes(x, y, corners=3):
+    """Per corner i < `corners`, (A, B, C) with λ_i = A·x + B·y + C at screen point (x, y), from
+    the exact (unsnapped) corners: A and B are the screen-space derivatives of λ_i."""
     x1, y1, x2, y2 = np.roll(x, -1, 1), np.roll(y, -1, 1), np.roll(x, -2, 1), np.roll(y, -2, 1)
     area = (x[:, 1] - x[:, 0]) * (y[:, 2] - y[:, 0]) - (x[:, 2] - x[:, 0]) * (y[:, 1] - y[:, 0])
     inv = np.divide(1.0, area, out=np.zeros_like(area), where=area != 0)[:, None]
-    return np.stack([(y1 - y2) * inv, (x2 - x1) * inv, (x1 * y2 - x2 * y1) * inv], -1)[:, :2]
+    return np.stack([(y1 - y2) * inv, (x2 - x1) * inv, (x1 * y2 - x2 * y1) * inv], -1)[:, :corners]
+
+
+def screen_planes(clip, width, height):
+    """(T, 3, 3) barycentric planes of clip-space triangles, corners in their own order."""
+    return _planes(*_screen(clip, width, height))
 
 
 def _min3(a):

@@ -8,7 +8,7 @@ from .camera import pixel_rays, to_clip
 from .clip import clip_triangles
 from .composite import composite
 from .geometry import build_soup
-from .rasterize import rasterize
+from .rasterize import rasterize, screen_planes
 from .shade import alphas, shade
 
 NO_FRAGMENT = np.iinfo(np.uint64).max
@@ -28,14 +28,28 @@ def _nearest_opaque(frags, opaque, n_pixels):
     return winner
 
 
-def _samples(frags, clip, bary, tri, soup, which):
+def _samples(frags, clip, bary, tri, soup, which, planes=None):
     """Original triangle and barycentrics of fragments `which`, perspective-correct (§8: λ_i/w_i
-    renormalized) or, for objects that ask for it, affine in screen space (§7)."""
+    renormalized) or, for objects that ask for it, affine in screen space (§7). With the clipped
+    triangles' screen `planes`, also the barycentrics' derivatives along x and y (for textures)."""
     ctri = frags.tri[which]
     lam = frags.lam[which]
-    q = lam / clip[ctri, :, 3]
-    w = np.where(soup.affine[tri[ctri]][:, None], lam, q / q.sum(1, keepdims=True))
-    return tri[ctri], np.einsum("nj,njk->nk", w, bary[ctri])
+    inv_w = 1.0 / clip[ctri, :, 3]
+    q = lam * inv_w
+    total = q.sum(1, keepdims=True)
+    affine = soup.affine[tri[ctri]][:, None]
+    w = np.where(affine, lam, q / total)
+    original = bary[ctri]
+    if planes is None:
+        return tri[ctri], np.einsum("nj,njk->nk", w, original), None
+
+    def derivative(axis):
+        dlam = planes[ctri, :, axis]
+        dq = dlam * inv_w
+        dw = np.where(affine, dlam, (dq - w * dq.sum(1, keepdims=True)) / total)
+        return np.einsum("nj,njk->nk", dw, original)
+
+    return tri[ctri], np.einsum("nj,njk->nk", w, original), (derivative(0), derivative(1))
 
 
 @dataclass
@@ -46,8 +60,9 @@ class GBuffer:
     hit: np.ndarray  # pixels with an opaque surface
     tri: np.ndarray  # (len(hit),) original triangle seen there
     bary: np.ndarray  # (len(hit), 3) its barycentrics
+    dbary: tuple | None  # their derivatives along x and y, when a material has textures
     far: np.ndarray  # (P,) distance along the view ray to the opaque surface (inf: none)
-    layers: tuple  # (pixel, distance, tri, bary, t) of transparent samples, front to back per pixel
+    layers: tuple  # (pixel, distance, tri, bary, dbary, t) of transparent samples, front to back
 
 
 def gbuffer(scene, width, height):
@@ -68,10 +83,11 @@ def gbuffer(scene, width, height):
     layer, dist = layer[front], dist[front]
     order = np.lexsort((dist, frags.pixel[layer]))
     layer, dist = layer[order], dist[order]
-    opaque_tri, opaque_bary = _samples(frags, clip, bary, tri, soup, winner[hit])
-    layer_tri, layer_bary = _samples(frags, clip, bary, tri, soup, layer)
-    layers = (frags.pixel[layer], dist, layer_tri, layer_bary, t[layer])
-    return GBuffer(soup, hit, opaque_tri, opaque_bary, far, layers)
+    planes = screen_planes(clip, width, height) if any(m.textures for m in soup.materials) else None
+    opaque_tri, opaque_bary, opaque_d = _samples(frags, clip, bary, tri, soup, winner[hit], planes)
+    layer_tri, layer_bary, layer_d = _samples(frags, clip, bary, tri, soup, layer, planes)
+    layers = (frags.pixel[layer], dist, layer_tri, layer_bary, layer_d, t[layer])
+    return GBuffer(soup, hit, opaque_tri, opaque_bary, opaque_d, far, layers)
 
 
 def render_samples(scene, width, height):
@@ -83,10 +99,10 @@ def render_samples(scene, width, height):
         rgb[:] = r.background
     alpha = np.zeros(n_pixels) if r.transparent else np.ones(n_pixels)
     g = gbuffer(scene, width, height)
-    rgb[g.hit] = shade(scene, g.soup, g.tri, g.bary)
+    rgb[g.hit] = shade(scene, g.soup, g.tri, g.bary, g.dbary)
     alpha[g.hit] = 1.0
-    pixel, dist, tri, bary, t = g.layers
-    layers = (pixel, dist, shade(scene, g.soup, tri, bary), t)
+    pixel, dist, tri, bary, dbary, t = g.layers
+    layers = (pixel, dist, shade(scene, g.soup, tri, bary, dbary), t)
     halos = [light for light in scene.lights if light.halo is not None]
     rays = pixel_rays(scene.camera, width, height, np.arange(n_pixels)) if halos else None
     return composite(rgb, alpha, g.far, layers, halos, rays)

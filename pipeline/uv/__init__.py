@@ -1,0 +1,1 @@
+"""Texture coordinates: the course's projections (§9.4)."""

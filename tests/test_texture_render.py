@@ -1,0 +1,134 @@
+"""Textures in the rasterizer against independent references: texel blocks under magnification,
+perspective-correct texel lookups and screen-space UV derivatives from the analytic ray–plane
+intersection, the diffuse map's modulation, and bad input."""
+
+import numpy as np
+import pytest
+
+from conftest import make_scene, translate
+from ombrage.pipeline import scene as S
+from ombrage.pipeline.meshes import primitives
+from ombrage.pipeline.raster import render
+from ombrage.pipeline.raster.render import gbuffer
+from ombrage.pipeline.recipe import RecipeError, load_recipe, look_at
+from ombrage.pipeline.texture import Sampler, Texture
+from ombrage.pipeline.uv.project import planar
+
+
+def _textured(texels, sampler, **material):
+    values = {"model": "ambient", "ambient": np.ones(3), **material}
+    return S.Material(textures={"diffuse": S.TextureMap(Texture(texels), sampler)}, **values)
+
+
+def _quad(material, matrix=None):
+    mesh = primitives.plane(2.0)
+    mesh.uvs = planar(mesh.positions, mesh.triangles)
+    return S.Object("quad", mesh, matrix if matrix is not None else np.eye(4), materials=[material])
+
+
+def _ortho_camera():
+    return S.Camera(matrix=translate(0, 0, 5), projection="orthographic", ortho_scale=2.0)
+
+
+def test_magnified_nearest_texels_are_blocks():
+    """A 4×4 texture on a quad filling a 64×64 orthographic view: each texel is a 16×16 block,
+    texel row 0 at the bottom (UV (0, 0) is the image's bottom-left)."""
+    texels = np.arange(16, dtype=np.float32).reshape(4, 4, 1) / 16
+    scene = make_scene([_quad(_textured(texels, Sampler(mag_filter="nearest")))], width=64, height=64,
+                       camera=_ortho_camera(), ambient=1.0)
+    image = render(scene)[..., 0]
+    j, i = np.mgrid[0:64, 0:64]
+    assert np.allclose(image, texels[3 - j // 16, i // 16, 0], atol=1e-6)
+
+
+def _analytic_uv(width, height, cam_pos, target, fov, plane_z=0.0):
+    """UVs (planar over the 2 × 2 quad at z = plane_z) where each pixel centre's ray hits the plane."""
+    m = look_at(np.asarray(cam_pos, float), np.asarray(target, float), np.array([0.0, 1.0, 0.0]))
+    t = np.tan(fov / 2) / max(width, height)
+
+    def uv_at(x_pix, y_pix):
+        x = (2 * x_pix - width) * t
+        y = (height - 2 * y_pix) * t
+        d = x[..., None] * m[:3, 0] + y[..., None] * m[:3, 1] - m[:3, 2]
+        s = (plane_z - m[2, 3]) / d[..., 2]
+        hit = m[:3, 3] + s[..., None] * d
+        return (hit[..., :2] + 1.0) / 2.0
+
+    j, i = np.mgrid[0:height, 0:width] + 0.5
+    eps = 1e-3
+    return uv_at(i, j), (uv_at(i + eps, j) - uv_at(i - eps, j)) / (2 * eps), (uv_at(i, j + eps) - uv_at(i, j - eps)) / (2 * eps)
+
+
+def test_perspective_texel_lookup_and_uv_derivatives_on_a_tilted_plane():
+    width, height, fov = 96, 72, np.radians(50)
+    cam, target = (0.3, -2.6, 1.4), (0.0, 0.2, 0.0)
+    texels = np.random.default_rng(3).random((8, 8, 1)).astype(np.float32)
+    sampler = Sampler(min_filter="nearest", mag_filter="nearest")
+    camera = S.Camera(matrix=look_at(np.array(cam), np.array(target), np.array([0.0, 1.0, 0.0])), fov=fov)
+    scene = make_scene([_quad(_textured(texels, sampler))], width=width, height=height, camera=camera, ambient=1.0)
+    uv, du_dx, du_dy = _analytic_uv(width, height, cam, target, fov)
+    inside = np.all((uv > 0.01) & (uv < 0.99), -1)
+    g = gbuffer(scene, width, height)
+    covered = np.zeros(width * height, bool)
+    covered[g.hit] = True
+    assert np.array_equal(covered.reshape(height, width)[inside], np.ones(inside.sum(), bool))
+    corner_uv = g.soup.uvs[g.tri]
+    dx = np.einsum("ni,nik->nk", g.dbary[0], corner_uv).reshape(-1, 2)
+    dy = np.einsum("ni,nik->nk", g.dbary[1], corner_uv).reshape(-1, 2)
+    full_dx, full_dy = np.zeros((width * height, 2)), np.zeros((width * height, 2))
+    full_dx[g.hit], full_dy[g.hit] = dx, dy
+    sel = inside.ravel()
+    assert np.allclose(full_dx[sel], du_dx.reshape(-1, 2)[sel], rtol=1e-4, atol=1e-7)
+    assert np.allclose(full_dy[sel], du_dy.reshape(-1, 2)[sel], rtol=1e-4, atol=1e-7)
+    # NEAREST texel of the analytic UV, except within 1e-4 texel of a texel boundary
+    image = render(scene)[..., 0]
+    texel = np.floor(uv * 8)
+    clear = inside & np.all(np.abs(uv * 8 - np.rint(uv * 8)) > 1e-4, -1)
+    expected = texels[texel[..., 1].astype(int).clip(0, 7), texel[..., 0].astype(int).clip(0, 7), 0]
+    assert np.allclose(image[clear], expected[clear], atol=1e-6)
+
+
+def test_diffuse_map_multiplies_diffuse_and_ambient_but_not_specular():
+    """Flat-shaded quad, sun straight down, V straight down: I = T·(p_a·I_a + p_d·I_l) + p_s·I_l."""
+    texels = np.full((2, 2, 3), [0.5, 0.25, 1.0], np.float32)
+    material = _textured(texels, Sampler(), model="blinn_phong", ambient=np.full(3, 0.2),
+                         diffuse=np.full(3, 0.6), specular=np.full(3, 0.3), shininess=5.0)
+    sun = S.Light(type="sun", direction=np.array([0.0, 0.0, -1.0]), intensity=1.0)
+    for mode in ("flat", "gouraud", "phong"):
+        obj = _quad(material)
+        obj.shading = mode
+        scene = make_scene([obj], [sun], width=16, height=16, camera=_ortho_camera(), ambient=1.0)
+        image = render(scene)[..., :3]
+        assert np.allclose(image, np.array([0.5, 0.25, 1.0]) * (0.2 + 0.6) + 0.3, atol=1e-5), mode
+    material.textures["diffuse"].modulate_ambient = False
+    image = render(make_scene([_quad(material)], [sun], width=16, height=16, camera=_ortho_camera(), ambient=1.0))
+    assert np.allclose(image[..., :3], np.array([0.5, 0.25, 1.0]) * 0.6 + 0.2 + 0.3, atol=1e-5)
+
+
+def test_textures_need_uvs_and_readable_images(tmp_path):
+    mesh = primitives.plane(2.0)
+    obj = S.Object("bare", mesh, materials=[_textured(np.ones((1, 1, 3)), Sampler())])
+    with pytest.raises(S.SceneError, match="object 'bare': material '.*': textures: the mesh has no texture coordinates"):
+        make_scene([obj]).validate()
+    recipe = tmp_path / "t.toml"
+    recipe.write_text('[[objects]]\nmesh = "plane"\nuv = "planar"\n'
+                      '[objects.material.textures.diffuse]\nimage = "missing.png"\n')
+    with pytest.raises(RecipeError, match=r"t.toml: objects\[0\].material.textures.diffuse.image: .*missing.png: image file not found"):
+        load_recipe(recipe)
+    recipe.write_text('[[objects]]\nmesh = "plane"\nuv = "planar"\n'
+                      '[objects.material.textures.diffuse]\nimage = "builtin:checker"\nwrap = "border"\n')
+    with pytest.raises(RecipeError, match="textures.diffuse: wrap_s: 'border' is not one of repeat"):
+        load_recipe(recipe)
+    recipe.write_text('[[objects]]\nmesh = "plane"\nuv = "cubic"\n')
+    with pytest.raises(RecipeError, match=r"objects\[0\].uv: 'cubic' is not one of mesh, planar"):
+        load_recipe(recipe)
+
+
+def test_one_texel_and_far_outside_uvs():
+    one = Texture(np.full((1, 1, 3), 0.7, np.float32))
+    from ombrage.pipeline.texture import sample
+
+    uv = np.array([[1e6, -3e5], [0.5, 0.5], [-7.25, 12.5]])
+    for d in (0.0, 1e-3, 10.0):
+        dx = np.full((3, 2), d)
+        assert np.allclose(sample(one, Sampler(), uv, dx, dx), 0.7)
