@@ -77,9 +77,15 @@ class TextureMap:
     texture: object
     sampler: object
     modulate_ambient: bool = True
+    show_levels: bool = False  # show the MIP level each pixel reads (LEVEL_COLORS) instead of texels
+    blend: str = "multiply"  # a light map multiplies the lit colour or is added to it ("add")
 
 
-TEXTURE_KINDS = ("diffuse",)
+# Maps multiply their coefficient: diffuse p_d (and p_a), specular p_s, emission e; a light map
+# multiplies or adds to the result.
+TEXTURE_KINDS = ("diffuse", "specular", "emission", "light")
+LIGHT_MAP_BLENDS = ("multiply", "add")
+
 
 
 @dataclass

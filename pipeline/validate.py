@@ -3,7 +3,7 @@
 import numpy as np
 
 from .models import MODEL_TERMS, SPECULAR_LAWS
-from .scene import INTERPOLATIONS, LIGHT_TYPES, PROJECTIONS, SHADING_MODES, TEXTURE_KINDS, SceneError
+from .scene import INTERPOLATIONS, LIGHT_TYPES, PROJECTIONS, SHADING_MODES, TEXTURE_KINDS, LIGHT_MAP_BLENDS, SceneError
 
 
 def _fail(where, field, problem):
@@ -91,6 +91,7 @@ def validate_material(where, mat):
         except ValueError as e:
             raise SceneError(f"{where}: {e}") from None
         _finite(where, f"textures.{kind}.sampler.lod_bias", texture_map.sampler.lod_bias, ())
+        _choice(where, f"textures.{kind}.blend", texture_map.blend, LIGHT_MAP_BLENDS)
 
 
 def validate_mesh(where, mesh, n_materials):

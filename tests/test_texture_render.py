@@ -132,3 +132,34 @@ def test_one_texel_and_far_outside_uvs():
     for d in (0.0, 1e-3, 10.0):
         dx = np.full((3, 2), d)
         assert np.allclose(sample(one, Sampler(), uv, dx, dx), 0.7)
+
+
+def test_specular_emission_and_light_maps():
+    """I = e·T_e + p_a·I_a·T_d + p_d·I_l·T_d + p_s·I_l·T_s, then × or + the light map."""
+    t_d, t_s, t_e, t_l = (np.full((2, 2, 3), c, np.float32) for c in ([0.5, 0.5, 1.0], [0.2, 1.0, 1.0],
+                                                                     [1.0, 0.0, 0.5], [0.5, 0.25, 2.0]))
+    maps = {k: S.TextureMap(Texture(t), Sampler()) for k, t in (("diffuse", t_d), ("specular", t_s), ("emission", t_e))}
+    material = S.Material(model="blinn_phong", ambient=np.full(3, 0.2), diffuse=np.full(3, 0.6),
+                          specular=np.full(3, 0.3), shininess=5.0, emission=np.full(3, 0.1), textures=maps)
+    sun = S.Light(type="sun", direction=np.array([0.0, 0.0, -1.0]))
+    expected = 0.1 * t_e[0, 0] + (0.2 + 0.6) * t_d[0, 0] + 0.3 * t_s[0, 0]
+    for mode in ("flat", "gouraud", "phong"):
+        obj = _quad(material)
+        obj.shading = mode
+        image = render(make_scene([obj], [sun], width=8, height=8, camera=_ortho_camera(), ambient=1.0))
+        assert np.allclose(image[..., :3], expected, atol=1e-5), mode
+    for blend, combined in (("multiply", expected * t_l[0, 0]), ("add", expected + t_l[0, 0])):
+        maps["light"] = S.TextureMap(Texture(t_l), Sampler(), blend=blend)
+        image = render(make_scene([_quad(material)], [sun], width=8, height=8, camera=_ortho_camera(), ambient=1.0))
+        assert np.allclose(image[..., :3], combined, atol=1e-5), blend
+
+
+def test_level_view_shows_the_level_read():
+    """64 pixels across a quad carrying 128, 256 or 32 texels: ρ = 2, 4, ½ texels per pixel."""
+    from ombrage.pipeline.texture.sample import LEVEL_COLORS
+
+    for size, level in ((128, 1), (256, 2), (32, 0)):
+        tm = S.TextureMap(Texture(np.zeros((size, size, 3))), Sampler(min_filter="linear_mipmap_linear"), show_levels=True)
+        material = S.Material(model="ambient", ambient=np.ones(3), textures={"diffuse": tm})
+        image = render(make_scene([_quad(material)], width=64, height=64, camera=_ortho_camera(), ambient=1.0))
+        assert np.allclose(image[..., :3], LEVEL_COLORS[level], atol=1e-5), size

@@ -12,6 +12,7 @@ from ..ops import numpy_ops
 from ..models import Terms
 from ..scene import SHADING_MODES
 from ..texture import sample
+from ..texture.sample import level_view
 from .camera import view_vectors
 
 FLAT, GOURAUD, PHONG = (SHADING_MODES.index(m) for m in ("flat", "gouraud", "phong"))
@@ -44,30 +45,43 @@ def _lit(scene, soup, m, terms, tri, bary):
     return np.einsum("ni,nik->nk", bary, corners[index])
 
 
-def _split(terms, modulate_ambient):
-    """The terms a diffuse map multiplies (diffuse, and ambient unless told otherwise) and the rest."""
-    ambient_in = terms.ambient and modulate_ambient
-    return (Terms(emission=False, ambient=ambient_in, diffuse=terms.diffuse, specular=False),
-            Terms(emission=terms.emission, ambient=terms.ambient and not ambient_in, diffuse=False,
-                  specular=terms.specular))
+def _map_of_term(term, maps):
+    """The texture map that multiplies a term's coefficient (§9.2), or None."""
+    if term == "ambient":
+        diffuse = maps.get("diffuse")
+        return "diffuse" if diffuse is not None and diffuse.modulate_ambient else None
+    return term if term in maps else None
 
 
 def _shade_material(scene, soup, m, tri, bary, dbary):
     material = soup.materials[m]
-    diffuse_map = material.textures.get("diffuse")
-    if diffuse_map is None:
-        return _lit(scene, soup, m, material.active_terms, tri, bary)
-    # §9.2: the texture replaces p_d (and p_a) by p_d·T. Lighting is linear in them, so flat and
-    # Gouraud shading light the two parts at faces / vertices and multiply by T per pixel.
-    T = texture_color(diffuse_map, soup.uvs[tri], bary, dbary)
-    modulated, rest = _split(material.active_terms, diffuse_map.modulate_ambient)
-    return T * _lit(scene, soup, m, modulated, tri, bary) + _lit(scene, soup, m, rest, tri, bary)
+    maps = material.textures
+    terms = material.active_terms
+    if not maps:
+        return _lit(scene, soup, m, terms, tri, bary)
+    # Lighting is linear in e, p_a, p_d and p_s: the terms a map multiplies are lit apart (at
+    # faces, vertices or pixels, per the shading mode) and multiplied by the map per pixel.
+    groups = {}
+    for term in ("emission", "ambient", "diffuse", "specular"):
+        if getattr(terms, term):
+            groups.setdefault(_map_of_term(term, maps), []).append(term)
+    color = np.zeros((len(tri), 3))
+    for name, group in groups.items():
+        part = _lit(scene, soup, m, Terms(**{t: t in group for t in Terms.__dataclass_fields__}), tri, bary)
+        color += part if name is None else texture_color(maps[name], soup.uvs[tri], bary, dbary) * part
+    light = maps.get("light")
+    if light is not None:  # precomputed light, multiplied or added
+        baked = texture_color(light, soup.uvs[tri], bary, dbary)
+        color = color * baked if light.blend == "multiply" else color + baked
+    return color
 
 
 def texture_color(texture_map, corner_uvs, bary, dbary):
     """RGB of a texture map at samples with corner UVs (n, 3, 2), barycentrics and their derivatives."""
     uv = np.einsum("ni,nik->nk", bary, corner_uvs)
     duv = [np.einsum("ni,nik->nk", d, corner_uvs) for d in dbary]
+    if texture_map.show_levels:
+        return level_view(texture_map.texture, texture_map.sampler, *duv)
     value = sample(texture_map.texture, texture_map.sampler, uv, *duv)
     return np.broadcast_to(value[:, :3] if value.shape[1] >= 3 else value[:, :1], (len(uv), 3))
 

@@ -87,3 +87,20 @@ def sample(texture, sampler, uv, duv_dx, duv_dy):
             first = (1 - f)[:, None] * first + f[:, None] * second
         out[minified] = first
     return out
+
+
+# One colour per MIP level (level 0 white, then a rainbow), for the level view.
+LEVEL_COLORS = np.array([[1.0, 1.0, 1.0], [1.0, 0.2, 0.2], [1.0, 0.6, 0.1], [0.95, 0.95, 0.1], [0.2, 0.9, 0.2],
+                         [0.1, 0.8, 0.9], [0.2, 0.35, 1.0], [0.65, 0.3, 1.0], [1.0, 0.3, 0.8], [0.55, 0.55, 0.55],
+                         [0.3, 0.3, 0.3], [0.1, 0.1, 0.1]], np.float32)
+
+
+def level_view(texture, sampler, duv_dx, duv_dy):
+    """The level each lookup reads, as colours (n, 3): LEVEL_COLORS[d], blended between the two
+    levels of *_MIPMAP_LINEAR by frac(λ); level 0 where the texture is magnified."""
+    lam = level_of_detail(texture, sampler, duv_dx, duv_dy)
+    d1, d2, f = mip_levels(np.maximum(lam, 0.0), len(texture.levels), sampler.min_filter)
+    mag = lam <= 0
+    d1, d2, f = np.where(mag, 0, d1), np.where(mag, 0, d2), np.where(mag, 0.0, f)
+    colors = LEVEL_COLORS[np.minimum(d1, len(LEVEL_COLORS) - 1)] * (1 - f)[:, None]
+    return colors + LEVEL_COLORS[np.minimum(d2, len(LEVEL_COLORS) - 1)] * f[:, None]
