@@ -16,6 +16,7 @@ from .models import MODEL_TERMS, Terms
 from .texture import Sampler
 from .texture.images import load_texture
 from .uv.project import AXES, PROJECTIONS, project
+from .uv.unwrap import UnwrapError, unwrap
 
 
 class RecipeError(ValueError):
@@ -228,12 +229,17 @@ class _Builder:
                      for k, m in enumerate(raw)]
         mesh = self.mesh(where, d)
         projection = d.get("uv", "mesh")
-        if projection not in ("mesh",) + PROJECTIONS:
-            self.fail(f"{where}.uv", f"{projection!r} is not one of mesh, {', '.join(PROJECTIONS)}")
+        if projection not in ("mesh", "xatlas") + PROJECTIONS:
+            self.fail(f"{where}.uv", f"{projection!r} is not one of mesh, xatlas, {', '.join(PROJECTIONS)}")
         axis = d.get("uv_axis", "z")
         if axis not in AXES:
             self.fail(f"{where}.uv_axis", f"{axis!r} is not one of {', '.join(AXES)}")
-        if projection != "mesh":
+        if projection == "xatlas":
+            try:
+                mesh.uvs = unwrap(mesh)[0]
+            except UnwrapError as e:
+                self.fail(f"{where}.uv", str(e))
+        elif projection != "mesh":
             mesh.uvs = project(projection, mesh.positions, mesh.triangles, axis)
         if "uv_scale" in d:
             if mesh.uvs is None:

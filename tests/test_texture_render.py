@@ -120,7 +120,7 @@ def test_textures_need_uvs_and_readable_images(tmp_path):
     with pytest.raises(RecipeError, match="textures.diffuse: wrap_s: 'border' is not one of repeat"):
         load_recipe(recipe)
     recipe.write_text('[[objects]]\nmesh = "plane"\nuv = "cubic"\n')
-    with pytest.raises(RecipeError, match=r"objects\[0\].uv: 'cubic' is not one of mesh, planar"):
+    with pytest.raises(RecipeError, match=r"objects\[0\].uv: 'cubic' is not one of mesh, xatlas, planar"):
         load_recipe(recipe)
 
 

@@ -1,0 +1,91 @@
+"""Automatic unwrap with xatlas: charts cut, flattened and packed into [0, 1]².
+
+xatlas takes triangles (its Python binding has no polygons): every triangle corner gets a UV, and
+the report counts the polygons a chart boundary cuts through (non-planar quads, where xatlas sees
+a crease along the diagonal), whose shared corners then have two UVs. Joining such a triangle into
+its neighbour's chart was tried and overlapped the chart's own triangles: it is left to a later
+change that can pass polygons to xatlas. Degenerate
+triangles are left out of xatlas and take their vertices' UVs from neighbouring triangles.
+`generate()` holds the GIL and can run for hours (or crash) on very large or non-manifold meshes:
+meshes above `max_triangles` are refused with the reason, non-manifold edges are reported.
+"""
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+MAX_TRIANGLES = 2_000_000
+
+
+class UnwrapError(ValueError):
+    """A mesh xatlas should not be given."""
+
+
+@dataclass
+class UnwrapReport:
+    charts: int
+    utilization: float  # share of the atlas the charts cover
+    size: tuple  # atlas texels (width, height) at the requested resolution
+    seconds: float
+    degenerate: int = 0
+    split_polygons: int = 0
+    warnings: list = field(default_factory=list)
+
+
+def non_manifold_edges(triangles):
+    """Number of edges shared by more than two triangles."""
+    edges = np.sort(triangles[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    _, counts = np.unique(edges, axis=0, return_counts=True)
+    return int((counts > 2).sum())
+
+
+def split_polygons(mesh, uvs):
+    """Polygons whose triangles give one of its vertices two different UVs."""
+    key = np.stack([np.repeat(mesh.polygons, 3), mesh.triangles.ravel()], 1)
+    order = np.lexsort((key[:, 1], key[:, 0]))
+    key, flat = key[order], uvs.reshape(-1, 2)[order]
+    same = np.all(key[1:] == key[:-1], axis=1)
+    differ = same & np.any(np.abs(flat[1:] - flat[:-1]) > 1e-7, axis=1)
+    return np.unique(key[1:][differ, 0])
+
+
+def unwrap(mesh, padding=2, resolution=1024, max_chart_area=0.0, max_iterations=1, brute_force=False,
+           max_triangles=MAX_TRIANGLES, progress=lambda fraction, stage: None):
+    """Per-corner UVs (T, 3, 2) in [0, 1] of a scene mesh, and an UnwrapReport."""
+    import xatlas
+
+    tri = mesh.triangles
+    if len(tri) > max_triangles:
+        raise UnwrapError(f"{len(tri)} triangles: over {max_triangles}, xatlas can run for hours; "
+                          "decimate the mesh or raise max_triangles")
+    warnings = []
+    bad_edges = non_manifold_edges(tri)
+    if bad_edges:
+        warnings.append(f"{bad_edges} non-manifold edges: charts may come out fragmented")
+    p = mesh.positions[tri]
+    area = np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
+    kept = area > 1e-12 * max(area.max(initial=0.0), 1e-300)
+    if not kept.any():
+        raise UnwrapError("every triangle is degenerate (zero area)")
+    progress(0.05, "charting and packing")
+    start = time.perf_counter()
+    atlas = xatlas.Atlas()
+    atlas.add_mesh(mesh.positions.astype(np.float32), tri[kept].astype(np.uint32))
+    chart = xatlas.ChartOptions()
+    chart.max_chart_area, chart.max_iterations = max_chart_area, max_iterations
+    pack = xatlas.PackOptions()
+    pack.padding, pack.resolution, pack.bruteForce = padding, resolution, brute_force
+    atlas.generate(chart, pack)
+    seconds = time.perf_counter() - start
+    vmapping, indices, atlas_uv = atlas[0]
+    uvs = np.zeros((len(tri), 3, 2))
+    uvs[kept] = atlas_uv[indices]
+    if not kept.all():  # a vertex's UV from any triangle xatlas placed it in
+        per_vertex = np.zeros((len(mesh.positions), 2))
+        per_vertex[vmapping] = atlas_uv
+        uvs[~kept] = per_vertex[tri[~kept]]
+    progress(1.0, "done")
+    report = UnwrapReport(atlas.chart_count, float(atlas.utilization), (atlas.width, atlas.height), seconds,
+                          int((~kept).sum()), len(split_polygons(mesh, uvs)), warnings)
+    return uvs, report
