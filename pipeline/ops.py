@@ -16,6 +16,7 @@ class NumpyOps:
     # scalars (Math node)
     add, sub, mul = staticmethod(np.add), staticmethod(np.subtract), staticmethod(np.multiply)
     maximum, minimum, cos = staticmethod(np.maximum), staticmethod(np.minimum), staticmethod(np.cos)
+    floor, fmod = staticmethod(np.floor), staticmethod(np.mod)  # fmod: floored, as FLOORED_MODULO
 
     @staticmethod
     def div(a, b):

@@ -7,17 +7,18 @@ import pytest
 from ombrage.pipeline.texture import Sampler, Texture, sample
 from ombrage.pipeline.texture.mipmap import downsample, level_sizes
 from ombrage.pipeline.texture.sample import lod, mip_levels, sample_level
+from ombrage.pipeline.ops import numpy_ops
 from ombrage.pipeline.texture.wrap import wrap
 
 
 def test_wrap_modes_on_integer_texels():
-    i = np.arange(-4, 12)
-    assert wrap(i, 4, "repeat").tolist() == [0, 1, 2, 3] * 4
-    assert wrap(i, 4, "clamp_to_edge").tolist() == [0] * 4 + [0, 1, 2, 3] + [3] * 8
-    assert wrap(i, 4, "mirrored_repeat").tolist() == [3, 2, 1, 0, 0, 1, 2, 3, 3, 2, 1, 0, 0, 1, 2, 3]
-    assert wrap(np.array([-1, 0, 1, 2]), 1, "mirrored_repeat").tolist() == [0, 0, 0, 0]
+    i = np.arange(-4, 12).astype(float)
+    assert wrap(numpy_ops, i, 4, "repeat").tolist() == [0, 1, 2, 3] * 4
+    assert wrap(numpy_ops, i, 4, "clamp_to_edge").tolist() == [0] * 4 + [0, 1, 2, 3] + [3] * 8
+    assert wrap(numpy_ops, i, 4, "mirrored_repeat").tolist() == [3, 2, 1, 0, 0, 1, 2, 3, 3, 2, 1, 0, 0, 1, 2, 3]
+    assert wrap(numpy_ops, np.array([-1.0, 0, 1, 2]), 1, "mirrored_repeat").tolist() == [0, 0, 0, 0]
     with pytest.raises(ValueError, match="unknown wrap mode"):
-        wrap(i, 4, "border")
+        wrap(numpy_ops, i, 4, "border")
 
 
 def test_level_sizes_follow_opengl():

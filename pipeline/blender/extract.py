@@ -9,7 +9,8 @@ import bpy
 import numpy as np
 
 from .. import scene as S
-from .groups import MATERIAL_INPUTS, SHADING_MODIFIER, parse_terms
+from .groups import MAP_INPUTS, MATERIAL_INPUTS, SHADING_MODIFIER, parse_terms
+from .textures import read_map
 
 LIGHT_TYPES = {"POINT": "point", "SUN": "sun", "SPOT": "spot"}
 GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "FONT", "META", "CURVES"}
@@ -46,14 +47,20 @@ def material_variant(node):
     return tree["ombrage_model"], parse_terms(tree["ombrage_terms"]), tree["ombrage_law"]
 
 
-def material_from_blender(material):
+def material_textures(node, cache):
+    maps = {kind: read_map(node, kind, cache) for kind in MAP_INPUTS}
+    return {kind: m for kind, m in maps.items() if m is not None}
+
+
+def material_from_blender(material, cache=None):
     node = ombrage_node(material)
     if node is None:  # not an Ombrage material: its viewport colour, lit by the course's Lambert model
         color = np.array(material.diffuse_color[:3], float) if material is not None else np.full(3, 0.8)
         return S.Material(name=getattr(material, "name", "default"), model="ambient_diffuse",
                           ambient=color, diffuse=color)
     model, terms, law = material_variant(node)
-    return S.Material(name=material.name, model=model, terms=terms, specular_law=law, **material_values(node))
+    return S.Material(name=material.name, model=model, terms=terms, specular_law=law, **material_values(node),
+                      textures=material_textures(node, {} if cache is None else cache))
 
 
 def shading_modifier(obj):
@@ -155,7 +162,7 @@ def scene_from_depsgraph(depsgraph, width, height, transparent=False):
     out = S.Scene(render=S.RenderSettings(width=width, height=height, background=background_from_world(world),
                                           transparent=transparent, supersample=bscene.ombrage.supersample),
                   camera=camera_from_object(bscene.camera), ambient=ambient_from_world(world))
-    meshes, materials = {}, {}
+    meshes, materials, images = {}, {}, {}
     for inst in depsgraph.object_instances:
         obj = inst.object
         # A render depsgraph has no hidden objects; a viewport one (headless scripts) still does.
@@ -171,7 +178,10 @@ def scene_from_depsgraph(depsgraph, width, height, transparent=False):
             key = obj.data.as_pointer() if obj.type == "MESH" else obj.as_pointer()
             if key not in meshes:
                 meshes[key] = mesh_from_evaluated(obj)
-            slots = [materials.setdefault(s.material, material_from_blender(s.material)) for s in obj.material_slots]
+            for s in obj.material_slots:
+                if s.material not in materials:
+                    materials[s.material] = material_from_blender(s.material, images)
+            slots = [materials[s.material] for s in obj.material_slots]
             mesh = meshes[key]
             if not len(mesh.triangles):
                 continue

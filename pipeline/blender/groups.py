@@ -92,10 +92,16 @@ class ParamLight(Params):
         return self.k_c, self.k_l, self.k_q
 
 
+# Texture maps (§9.2) plug into these: each multiplies its coefficients, white when nothing is linked.
+MAP_INPUTS = {"diffuse": ("Diffuse Map", ("ambient", "diffuse")), "specular": ("Specular Map", ("specular",)),
+              "emission": ("Emission Map", ("emission",))}
 MATERIAL_SOCKETS = [
     (label, "INPUT", kind, {"default_value": (d,) * 3 + (1.0,), "description": tip} if kind == "NodeSocketColor"
      else {"default_value": d, "min_value": lo, "max_value": hi, "description": tip})
-    for _, label, kind, d, lo, hi, tip in MATERIAL_INPUTS] + [("Shader", "OUTPUT", "NodeSocketShader", {})]
+    for _, label, kind, d, lo, hi, tip in MATERIAL_INPUTS] + [
+    (label, "INPUT", "NodeSocketColor", {"default_value": (1.0, 1.0, 1.0, 1.0), "hide_value": True,
+                                         "description": f"A texture multiplying {' and '.join(fields)} (§9.2)"})
+    for label, fields in MAP_INPUTS.values()] + [("Shader", "OUTPUT", "NodeSocketShader", {})]
 MATERIAL_DEFAULTS = {field: (d,) * 3 if kind == "NodeSocketColor" else d for field, _, kind, d, *_ in MATERIAL_INPUTS}
 
 
@@ -117,6 +123,9 @@ def material_group(node_groups, model, terms, law, lights):
         given = o.node("NodeGroupInput", column=0).outputs
         geometry = o.node("ShaderNodeNewGeometry", column=0).outputs
         material = SimpleNamespace(**{field: given[label] for field, label, *_ in MATERIAL_INPUTS})
+        for label, fields in MAP_INPUTS.values():
+            for field in fields:
+                setattr(material, field, o.vmul(getattr(material, field), given[label]))
         I = models.illumination(o, terms, law, material, o.param("world", "I_a", (0.0, 0.0, 0.0)),
                                 [ParamLight(o, n, k) for n, k in lights],
                                 geometry["Position"], geometry["Normal"], geometry["Incoming"])

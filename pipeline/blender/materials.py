@@ -7,6 +7,7 @@ import numpy as np
 from ..models import MODEL_TERMS
 from ..scene import Material
 from .extract import material_from_blender, material_values, material_variant, ombrage_node, scene_lights
+from . import textures
 from .groups import MATERIAL_INPUTS, material_group
 
 NODE_NAME = "Ombrage"
@@ -63,6 +64,8 @@ def new_material(material, scene=None):
     bmat = bpy.data.materials.new(material.name)
     node = attach(bmat, material.model, material.terms, material.law, scene)
     set_values(node, material)
+    for kind, texture_map in material.textures.items():
+        textures.attach_map(bmat, node, kind, texture_map)
     bmat.diffuse_color = (*np.asarray(material.diffuse, float), material.alpha)
     return bmat
 

@@ -15,11 +15,12 @@ import numpy as np
 from ..ops import numpy_ops
 
 MATH = {"add": "ADD", "sub": "SUBTRACT", "mul": "MULTIPLY", "div": "DIVIDE", "maximum": "MAXIMUM",
-        "minimum": "MINIMUM", "power": "POWER", "greater": "GREATER_THAN", "cos": "COSINE"}
+        "minimum": "MINIMUM", "power": "POWER", "greater": "GREATER_THAN", "cos": "COSINE",
+        "floor": "FLOOR", "fmod": "FLOORED_MODULO"}
 VECTOR_MATH = {"vadd": "ADD", "vsub": "SUBTRACT", "vmul": "MULTIPLY"}
 GROUP_NODE = {"ShaderNodeTree": "ShaderNodeGroup", "GeometryNodeTree": "GeometryNodeGroup"}
 # Trees built by an older definition are rebuilt: the stamp is a hash of the code that emits them.
-_SOURCES = ("models.py", "ops.py", "blender/nodeops.py", "blender/groups.py")
+_SOURCES = ("models.py", "ops.py", "texture/wrap.py", "blender/nodeops.py", "blender/groups.py", "blender/textures.py")
 VERSION = hashlib.sha1(b"".join((Path(__file__).parents[1] / s).read_bytes() for s in _SOURCES)).hexdigest()[:12]
 COLUMN, ROW = 180, 160
 
@@ -138,6 +139,8 @@ class NodeOps:
     def power(self, a, b): return self._math("power", a, b)
     def greater(self, a, b): return self._math("greater", a, b)
     def cos(self, a): return self._math("cos", a)
+    def floor(self, a): return self._math("floor", a)
+    def fmod(self, a, b): return self._math("fmod", a, b)
 
     # vectors (Vector Math node)
     def _vector(self, name, a, b):

@@ -9,7 +9,8 @@ blended by frac(λ); levels clamp to the smallest. Wrap modes act on the integer
 
 import numpy as np
 
-from .wrap import wrap
+from ..ops import numpy_ops
+from .wrap import taps
 
 
 def lod(texture, duv_dx, duv_dy):
@@ -20,23 +21,17 @@ def lod(texture, duv_dx, duv_dy):
         return np.log2(rho)
 
 
-def _texel(level, i, j, sampler):
-    h, w = level.shape[:2]
-    return level[wrap(j, h, sampler.wrap_t), wrap(i, w, sampler.wrap_s)]
-
-
 def sample_level(level, uv, linear, sampler):
     """NEAREST or LINEAR lookup of texture coordinates uv (n, 2) in one level (h, w, C)."""
     h, w = level.shape[:2]
-    x, y = uv[:, 0] * w, uv[:, 1] * h
-    if not linear:
-        return _texel(level, np.floor(x).astype(np.int64), np.floor(y).astype(np.int64), sampler)
-    x, y = x - 0.5, y - 0.5
-    i0, j0 = np.floor(x).astype(np.int64), np.floor(y).astype(np.int64)
-    a, b = (x - i0)[:, None], (y - j0)[:, None]
-    bottom = (1 - a) * _texel(level, i0, j0, sampler) + a * _texel(level, i0 + 1, j0, sampler)
-    top = (1 - a) * _texel(level, i0, j0 + 1, sampler) + a * _texel(level, i0 + 1, j0 + 1, sampler)
-    return (1 - b) * bottom + b * top
+    across = taps(numpy_ops, uv[:, 0], w, linear, sampler.wrap_s)
+    up = taps(numpy_ops, uv[:, 1], h, linear, sampler.wrap_t)
+    out = 0.0
+    for j, b in up:
+        for i, a in across:
+            weight = np.asarray(a * b, np.float32)[..., None] if linear else 1.0
+            out = out + weight * level[j.astype(np.int64), i.astype(np.int64)]
+    return out
 
 
 def level_of_detail(texture, sampler, duv_dx, duv_dy):

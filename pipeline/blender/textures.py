@@ -1,0 +1,107 @@
+"""Texture maps in Blender: the texture as a packed float image, and an "Ombrage Texture" node
+group per image and sampler that reads it as OpenGL does at level 0.
+
+The group computes the texels of a NEAREST or LINEAR lookup with the wrap formulas of
+`pipeline.texture.wrap` (emitted as nodes, per axis), reads each with a Closest-interpolated Image
+Texture node at the texel's centre (EXTEND, so nothing wraps twice) and blends them with the
+bilinear weights: Cycles and EEVEE then agree with the NumPy sampler texel for texel, whatever the
+wrap mode of each axis. Blender has no screen-space derivatives in shader nodes, so the group
+samples level 0 (magnification); minified textures differ from the NumPy engine's MIP-mapping.
+"""
+
+import dataclasses
+import json
+
+import bpy
+import numpy as np
+
+from ..scene import TextureMap
+from ..texture import Sampler, Texture
+from ..texture.wrap import taps
+from .groups import MAP_INPUTS
+from .nodeops import NodeOps, get_or_create
+
+IMAGE_PREFIX = "Ombrage · "
+
+
+def blender_image(texture):
+    """A packed float image of the texture's texels (level 0), created once per texture name."""
+    name = IMAGE_PREFIX + texture.name
+    h, w, c = texture.pixels.shape
+    image = bpy.data.images.get(name)
+    if image is None or tuple(image.size) != (w, h):
+        image = bpy.data.images.new(name, w, h, alpha=True, float_buffer=True)
+    rgba = np.ones((h, w, 4), np.float32)
+    rgba[..., :3] = texture.pixels[..., :3] if c >= 3 else texture.pixels[..., :1]
+    if c == 4:
+        rgba[..., 3] = texture.pixels[..., 3]
+    image.colorspace_settings.name = "Non-Color"  # texels are the values the course multiplies
+    image.pixels.foreach_set(rgba.ravel())  # Blender's rows, like the texture's, start at the bottom
+    image.pack()
+    image["ombrage_texture"] = texture.name
+    return image
+
+
+def sampler_code(sampler):
+    return f"{sampler.wrap_s}/{sampler.wrap_t}/{sampler.mag_filter}"
+
+
+def attach_map(material, node, kind, texture_map):
+    """Feed a texture map into the Ombrage node's input for `kind` (MAP_INPUTS), through its UVs."""
+    if kind not in MAP_INPUTS:
+        raise ValueError(f"material '{material.name}': textures.{kind}: not available in Blender yet "
+                         f"(Blender materials take {', '.join(MAP_INPUTS)} maps)")
+    tree = material.node_tree
+    group = tree.nodes.new("ShaderNodeGroup")
+    group.node_tree = texture_group(bpy.data.node_groups, blender_image(texture_map.texture), texture_map.sampler)
+    group["ombrage_sampler"] = json.dumps(dataclasses.asdict(texture_map.sampler))  # min filter, bias: for NumPy
+    group.location = (node.location.x - 260, node.location.y - 200 * (1 + list(MAP_INPUTS).index(kind)))
+    uv = tree.nodes.new("ShaderNodeUVMap")
+    uv.uv_map = "UVMap"
+    uv.location = (group.location.x - 200, group.location.y)
+    tree.links.new(uv.outputs["UV"], group.inputs["UV"])
+    tree.links.new(group.outputs["Color"], node.inputs[MAP_INPUTS[kind][0]])
+
+
+def read_map(node, kind, cache):
+    """The TextureMap linked into an Ombrage node's input for `kind`, or None."""
+    socket = node.inputs[MAP_INPUTS[kind][0]]
+    if not socket.is_linked:
+        return None
+    source = socket.links[0].from_node
+    tree = getattr(source, "node_tree", None)
+    if tree is None or "ombrage_image" not in tree:
+        return None
+    image = bpy.data.images[tree["ombrage_image"]]
+    if image.name not in cache:
+        w, h = image.size
+        pixels = np.empty(w * h * 4, np.float32)
+        image.pixels.foreach_get(pixels)
+        cache[image.name] = Texture(pixels.reshape(h, w, 4), name=image.get("ombrage_texture", image.name))
+    return TextureMap(cache[image.name], Sampler(**json.loads(source["ombrage_sampler"])))
+
+
+def texture_group(node_groups, image, sampler):
+    """Shader group "Ombrage Texture · <image> · <sampler>": UV in, the texel colour out."""
+    w, h = image.size
+    linear = sampler.mag_filter == "linear"
+
+    def build(tree):
+        o = NodeOps(tree, node_groups, None)
+        uv = o.node("NodeGroupInput", column=0).outputs[0]
+        split = o.node("ShaderNodeSeparateXYZ", [(0, uv)]).outputs
+        color = (0.0, 0.0, 0.0)
+        for j, b in taps(o, split[1], h, linear, sampler.wrap_t):
+            for i, a in taps(o, split[0], w, linear, sampler.wrap_s):
+                centre = o.node("ShaderNodeCombineXYZ", [(0, o.div(o.add(i, 0.5), float(w))),
+                                                         (1, o.div(o.add(j, 0.5), float(h)))]).outputs[0]
+                texel = o.node("ShaderNodeTexImage", [(0, centre)], image=image, interpolation="Closest",
+                               extension="EXTEND").outputs["Color"]
+                color = o.vadd(color, o.scale(texel, o.mul(a, b)) if linear else texel)
+        o.node("NodeGroupOutput", [(0, color)]).is_active_output = True
+
+    sockets = [("UV", "INPUT", "NodeSocketVector", {}), ("Color", "OUTPUT", "NodeSocketColor", {})]
+    name = f"Ombrage Texture · {image.name[len(IMAGE_PREFIX):]} · {sampler_code(sampler)}"
+    tree = get_or_create(node_groups, name, "ShaderNodeTree", repr((image.name, w, h, sampler_code(sampler))), sockets, build)
+    tree["ombrage_image"], tree["ombrage_sampler"] = image.name, sampler_code(sampler)
+    return tree

@@ -1,0 +1,64 @@
+"""Texture maps in Blender against the NumPy engine: magnified NEAREST and LINEAR lookups in every
+wrap mode (different per axis too) over UVs from −1 to 2, and a lit diffuse + specular map, in
+NumPy, Cycles and EEVEE under the Blender-extension thresholds."""
+
+import numpy as np
+import pytest
+
+from blender_helpers import assert_equal, blender_scene, bpy, engine_image
+from conftest import translate
+from ombrage.pipeline import scene as S
+from ombrage.pipeline.meshes import primitives
+from ombrage.pipeline.recipe import look_at
+from ombrage.pipeline.texture import Sampler, Texture
+from ombrage.pipeline.uv.project import planar, spherical
+
+pytestmark = pytest.mark.bpy
+SAMPLERS = [("nearest", "repeat", "repeat"), ("nearest", "clamp_to_edge", "clamp_to_edge"),
+            ("nearest", "mirrored_repeat", "repeat"), ("linear", "repeat", "repeat"),
+            ("linear", "clamp_to_edge", "mirrored_repeat"), ("linear", "mirrored_repeat", "mirrored_repeat")]
+
+
+def _camera(width, height):
+    return S.Camera(matrix=look_at(np.array([0.0, -7.0, 0.0]), np.zeros(3), np.array([0.0, 0, 1])),
+                    fov=np.radians(50))
+
+
+def test_magnification_and_wrap_modes_match():
+    texels = np.random.default_rng(7).random((8, 8, 3)).astype(np.float32)
+    texture = Texture(texels, name="noise")
+    objects = []
+    for k, (filt, s, t) in enumerate(SAMPLERS):
+        mesh = primitives.plane(1.8)
+        mesh.uvs = planar(mesh.positions, mesh.triangles) * 3.0 - 1.0  # −1 … 2: three periods
+        sampler = Sampler(wrap_s=s, wrap_t=t, mag_filter=filt, min_filter=filt)
+        material = S.Material(name=f"{filt} {s} {t}", model="ambient", ambient=np.ones(3),
+                              textures={"diffuse": S.TextureMap(texture, sampler)})
+        m = translate((k % 3 - 1) * 2.0, 0.0, (0.5 - k // 3) * 2.0)
+        m[:3, :3] = np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0]]) @ np.diag([1.0, 1.0, 1.0])  # face the camera
+        objects.append(S.Object(material.name, mesh, m, materials=[material]))
+    model = S.Scene(render=S.RenderSettings(192, 128, np.zeros(3), transparent=True), camera=_camera(192, 128),
+                    ambient=S.Ambient(intensity=1.0), objects=objects)
+    bscene = blender_scene(model)
+    images = {e: engine_image(bscene, e) for e in ("numpy", "cycles", "eevee")}
+    assert_equal("texture wrap × filter (magnified)", images)
+
+
+def test_lit_diffuse_and_specular_maps_match():
+    uvgrid = Texture(np.random.default_rng(2).random((16, 32, 3)).astype(np.float32), name="grid")
+    shine = Texture(np.linspace(0, 1, 16 * 32).reshape(16, 32, 1).repeat(3, 2).astype(np.float32), name="shine")
+    mesh = primitives.uv_sphere(32, 16, radius=1.2)
+    mesh.uvs = spherical(mesh.positions, mesh.triangles)
+    sampler = Sampler(mag_filter="linear", min_filter="linear")  # level 0 where the poles minify
+    material = S.Material(name="globe", model="blinn_phong", ambient=np.full(3, 0.3), diffuse=np.full(3, 0.8),
+                          specular=np.full(3, 0.6), shininess=30.0,
+                          textures={"diffuse": S.TextureMap(uvgrid, sampler), "specular": S.TextureMap(shine, sampler)})
+    light = S.Light(name="key", type="point", position=np.array([-2.0, -4.0, 3.0]))
+    model = S.Scene(render=S.RenderSettings(160, 120, np.zeros(3), transparent=True),
+                    camera=S.Camera(matrix=look_at(np.array([0.0, -4.0, 0.5]), np.zeros(3), np.array([0.0, 0, 1])),
+                                    fov=np.radians(50)),
+                    ambient=S.Ambient(intensity=0.3), lights=[light],
+                    objects=[S.Object("globe", mesh, materials=[material])])
+    bscene = blender_scene(model)
+    images = {e: engine_image(bscene, e) for e in ("numpy", "cycles", "eevee")}
+    assert_equal("diffuse + specular maps (magnified)", images)
