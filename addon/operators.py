@@ -1,12 +1,19 @@
-"""Operators: convert a material to an Ombrage material, set objects' shading mode. Both are in
-F3 search, undoable, and leave the user's own nodes, materials and modifiers in place."""
+"""Operators: convert a material to an Ombrage material, set objects' shading mode (both undoable,
+leaving the user's own nodes, materials and modifiers in place), and the MIP / wrap preview.
+All are in F3 search."""
 
 import bpy
-from bpy.props import EnumProperty
+from bpy.props import BoolProperty, EnumProperty, IntProperty
 
 from ..pipeline.blender import materials, shading
 from ..pipeline.blender.extract import GEOMETRY_TYPES, ombrage_node
+from ..pipeline.blender.textures import show_image
+from ..pipeline.texture.preview import preview
+from ..pipeline.texture.texture import MIN_FILTERS
+from ..pipeline.texture.wrap import WRAP_MODES
 from .views import MODEL_ITEMS, SHADING_ITEMS
+
+PREVIEW_IMAGE = "Ombrage MIP / Wrap Preview"
 
 
 class OMBRAGE_OT_convert_material(bpy.types.Operator):
@@ -61,6 +68,33 @@ class OMBRAGE_OT_set_shading(bpy.types.Operator):
         return {"FINISHED"}
 
 
+class OMBRAGE_OT_texture_preview(bpy.types.Operator):
+    """Render a receding checker plane and a tilted quad with UVs outside [0, 1] for each chosen
+    filter and wrap mode with the NumPy engine (OpenGL's exact rules), into the image
+    "Ombrage MIP / Wrap Preview" (open it in the Image Editor)"""
+
+    bl_idname = "ombrage.texture_preview"
+    bl_label = "MIP / Wrap Preview"
+    bl_options = {"REGISTER"}
+
+    filters: EnumProperty(name="Filters", options={"ENUM_FLAG"}, default={"nearest", "linear_mipmap_linear"},
+                          items=[(f, f.replace("_", " ").title(), f"Minification filter {f.upper()}") for f in MIN_FILTERS])
+    wraps: EnumProperty(name="Wrap Modes", options={"ENUM_FLAG"}, default=set(WRAP_MODES),
+                        items=[(w, w.replace("_", " ").title(), f"Wrap mode {w.upper()}") for w in WRAP_MODES])
+    levels: BoolProperty(name="Show MIP Levels", description="Tint the plane by the MIP level each pixel reads")
+    size: IntProperty(name="Tile Size", default=256, min=64, max=1024)
+
+    def execute(self, context):
+        filters = [f for f in MIN_FILTERS if f in self.filters]
+        wraps = [w for w in WRAP_MODES if w in self.wraps]
+        if not filters or not wraps:
+            self.report({"ERROR"}, "choose at least one filter and one wrap mode")
+            return {"CANCELLED"}
+        image = show_image(PREVIEW_IMAGE, preview(filters, wraps, self.size, show_levels=self.levels), context)
+        self.report({"INFO"}, f"{image.name}: {len(filters)} filter(s) × {len(wraps)} wrap mode(s)")
+        return {"FINISHED"}
+
+
 def object_menu(self, context):
     self.layout.operator_menu_enum(OMBRAGE_OT_set_shading.bl_idname, "mode", text="Ombrage Shading Mode")
 
@@ -69,8 +103,13 @@ def material_menu(self, context):
     self.layout.operator(OMBRAGE_OT_convert_material.bl_idname)
 
 
-CLASSES = (OMBRAGE_OT_convert_material, OMBRAGE_OT_set_shading)
-MENUS = ((bpy.types.VIEW3D_MT_object, object_menu), (bpy.types.MATERIAL_MT_context_menu, material_menu))
+def image_menu(self, context):
+    self.layout.operator(OMBRAGE_OT_texture_preview.bl_idname)
+
+
+CLASSES = (OMBRAGE_OT_convert_material, OMBRAGE_OT_set_shading, OMBRAGE_OT_texture_preview)
+MENUS = ((bpy.types.VIEW3D_MT_object, object_menu), (bpy.types.MATERIAL_MT_context_menu, material_menu),
+         (bpy.types.IMAGE_MT_image, image_menu))
 
 
 def register():

@@ -74,6 +74,22 @@ def render_command(args):
     return EXIT_OK
 
 
+def preview_command(args):
+    from .texture.preview import preview
+    from .texture.texture import MIN_FILTERS
+    from .texture.wrap import WRAP_MODES
+
+    for value, allowed, what in ((args.filter, MIN_FILTERS, "--filter"), (args.wrap, WRAP_MODES, "--wrap")):
+        for v in value:
+            if v not in allowed:
+                raise RecipeError(f"{what}: {v!r} is not one of {', '.join(allowed)}")
+    image = preview(tuple(args.filter), tuple(args.wrap), args.size, show_levels=args.levels)
+    path = Path(args.out) / ("mip-levels.png" if args.levels else "mip-wrap-preview.png")
+    write_png(path, image)
+    print(f"preview -> {path}")
+    return EXIT_OK
+
+
 def parser():
     p = argparse.ArgumentParser(prog="ombrage", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -87,6 +103,16 @@ def parser():
     r.add_argument("--out", default="out", help="output folder (default: out)")
     r.add_argument("--size", type=_size, help="override the recipe's size, e.g. 640x480")
     r.set_defaults(func=render_command)
+    v = sub.add_parser("preview", help="the MIP / wrap preview: every filter and wrap mode side by side",
+                       description="A checker plane receding to the horizon above a tilted quad with UVs from −1 to 2, "
+                                   "one column per (filter, wrap mode), rendered by the NumPy engine.")
+    v.add_argument("--filter", action="append", help="minification filter (repeatable; default nearest and "
+                                                     "linear_mipmap_linear)")
+    v.add_argument("--wrap", action="append", help="wrap mode (repeatable; default all three)")
+    v.add_argument("--size", type=int, default=256, help="tile width in pixels (default 256)")
+    v.add_argument("--levels", action="store_true", help="tint the plane by the MIP level each pixel reads")
+    v.add_argument("--out", default="out", help="output folder (default: out)")
+    v.set_defaults(func=preview_command)
     return p
 
 
@@ -97,8 +123,11 @@ def main(argv=None):
 
     args = parser().parse_args(argv)
     keep_freed_memory()
-    if getattr(args, "engine", None) is None:
+    if args.command == "render" and args.engine is None:
         args.engine = ["numpy"]
+    if args.command == "preview":
+        args.filter = args.filter or ["nearest", "linear_mipmap_linear"]
+        args.wrap = args.wrap or ["repeat", "clamp_to_edge", "mirrored_repeat"]
     try:
         return args.func(args)
     except (RecipeError, SceneError, MeshFileError, OSError) as e:

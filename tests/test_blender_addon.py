@@ -218,3 +218,13 @@ def test_flat_geometry_nodes_match_a_hand_computation(extension):
     I_l = 2.0 * np.array([1.0, 0.5, 0.25])
     expected = np.array([0.01, 0.02, 0.03]) + 0.2 * 0.5 + F * (0.5 * I_l * n_dot_l + 0.4 * I_l * n_dot_h ** 8)
     assert np.allclose(color, expected, atol=2e-6)
+
+
+def test_texture_preview_operator_fills_an_image(extension):
+    fresh()
+    assert bpy.ops.ombrage.texture_preview(filters={"nearest", "linear_mipmap_linear"}, wraps={"repeat"}, size=64) == {"FINISHED"}
+    image = bpy.data.images["Ombrage MIP / Wrap Preview"]
+    assert tuple(image.size) == (128, 64)
+    pixels = np.empty(128 * 64 * 4, np.float32)
+    image.pixels.foreach_get(pixels)
+    assert pixels.reshape(64, 128, 4)[..., :3].std() > 0.1  # not a blank image

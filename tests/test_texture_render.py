@@ -163,3 +163,16 @@ def test_level_view_shows_the_level_read():
         material = S.Material(model="ambient", ambient=np.ones(3), textures={"diffuse": tm})
         image = render(make_scene([_quad(material)], width=64, height=64, camera=_ortho_camera(), ambient=1.0))
         assert np.allclose(image[..., :3], LEVEL_COLORS[level], atol=1e-5), size
+
+
+def test_preview_far_floor_averages_under_trilinear_and_aliases_under_nearest():
+    """Far away, LINEAR_MIPMAP_LINEAR reads the top levels: the checker's mean, 0.475; NEAREST
+    keeps reading single texels, 0.05 or 0.9."""
+    from ombrage.pipeline.texture.preview import preview
+
+    image = preview(filters=("nearest", "linear_mipmap_linear"), wraps=("repeat",), size=128)
+    tiles = image[:, :128, 0], image[:, 128:, 0]
+    band = slice(28, 31)  # rows just under the horizon of the receding plane
+    assert np.abs(tiles[1][band] - 0.475).max() < 0.05
+    single_texel = np.minimum(np.abs(tiles[0][band] - 0.05), np.abs(tiles[0][band] - 0.9)) < 1e-3
+    assert single_texel.mean() > 0.95

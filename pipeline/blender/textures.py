@@ -105,3 +105,19 @@ def texture_group(node_groups, image, sampler):
     tree = get_or_create(node_groups, name, "ShaderNodeTree", repr((image.name, w, h, sampler_code(sampler))), sockets, build)
     tree["ombrage_image"], tree["ombrage_sampler"] = image.name, sampler_code(sampler)
     return tree
+
+
+def show_image(name, rgba, context=None):
+    """Put an (H, W, 4) image into the Blender image `name` (replaced if its size changed) and show
+    it in any open Image Editor."""
+    h, w = rgba.shape[:2]
+    image = bpy.data.images.get(name)
+    if image is None or tuple(image.size) != (w, h):
+        if image is not None:
+            bpy.data.images.remove(image)
+        image = bpy.data.images.new(name, w, h, alpha=True, float_buffer=True)
+    image.pixels.foreach_set(np.ascontiguousarray(rgba[::-1], np.float32).ravel())
+    for area in getattr(getattr(context, "screen", None), "areas", ()):
+        if area.type == "IMAGE_EDITOR":
+            area.spaces.active.image = image
+    return image
