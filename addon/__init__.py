@@ -6,9 +6,9 @@ Only UI lives here; what it shows and changes is computed in `pipeline.blender`.
 import bpy
 
 from ..pipeline.blender import properties, sync
-from . import engine, operators, panels, views
+from . import engine, operators, panels, uv_operators, views
 
-CLASSES = (*operators.CLASSES, *panels.CLASSES)
+CLASSES = (*operators.CLASSES, *uv_operators.CLASSES, *panels.CLASSES)
 
 
 def register():
@@ -17,6 +17,7 @@ def register():
     for cls in CLASSES:
         bpy.utils.register_class(cls)
     operators.register()
+    uv_operators.register()
     engine.register()
     sync.register_handlers()
 
@@ -24,6 +25,7 @@ def register():
 def unregister():
     sync.unregister_handlers()
     engine.unregister()
+    uv_operators.unregister()
     operators.unregister()
     for cls in reversed(CLASSES):
         bpy.utils.unregister_class(cls)

@@ -228,3 +228,62 @@ def test_texture_preview_operator_fills_an_image(extension):
     pixels = np.empty(128 * 64 * 4, np.float32)
     image.pixels.foreach_get(pixels)
     assert pixels.reshape(64, 128, 4)[..., :3].std() > 0.1  # not a blank image
+
+
+def _uv(obj, name):
+    layer = obj.data.uv_layers[name]
+    out = np.empty(len(layer.uv) * 2, np.float32)
+    layer.uv.foreach_get("vector", out)
+    return out.reshape(-1, 2)
+
+
+def test_uv_projection_operator_writes_a_new_map_by_the_course_formula(extension):
+    fresh()
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=24, ring_count=12, radius=1.5)
+    obj = bpy.context.object
+    before = _uv(obj, "UVMap").copy()
+    assert bpy.ops.ombrage.uv_project(projection="spherical", axis="z") == {"FINISHED"}
+    assert [l.name for l in obj.data.uv_layers] == ["UVMap", "Ombrage UV"]
+    assert np.array_equal(_uv(obj, "UVMap"), before)  # the user's map is untouched
+    uv = _uv(obj, "Ombrage UV")
+    co = np.array([obj.data.vertices[l.vertex_index].co for l in obj.data.loops])
+    u = np.mod(np.arctan2(co[:, 0], -co[:, 1]) / (2 * np.pi), 1.0)
+    v = np.arcsin(np.clip(co[:, 2] / 1.5, -1, 1)) / np.pi + 0.5
+    plain = (np.hypot(co[:, 0], co[:, 1]) > 1e-6) & (np.abs(uv[:, 0] - u) < 0.5)  # off the poles and the seam
+    assert plain.mean() > 0.8
+    assert np.allclose(uv[plain, 0], u[plain], atol=1e-5) and np.allclose(uv[:, 1], v, atol=1e-5)
+
+
+def test_uv_projection_in_edit_mode_changes_only_the_selected_faces(extension):
+    fresh()
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=16, ring_count=8)
+    obj = bpy.context.object
+    me = obj.data
+    upper = np.array([p.center.z > 0 for p in me.polygons])
+    vertex_up = np.array([v.co.z > -1e-6 for v in me.vertices])  # the vertices of exactly those faces
+    me.vertices.foreach_set("select", vertex_up)
+    me.edges.foreach_set("select", np.array([vertex_up[list(e.vertices)].all() for e in me.edges]))
+    me.polygons.foreach_set("select", upper)
+    before = _uv(obj, "UVMap").copy()
+    bpy.ops.object.mode_set(mode="EDIT")
+    assert bpy.ops.ombrage.uv_project(projection="cylindrical", uv_map="UVMap") == {"FINISHED"}
+    assert obj.mode == "EDIT"
+    bpy.ops.object.mode_set(mode="OBJECT")
+    after = _uv(obj, "UVMap")
+    loop_upper = np.repeat(upper, [p.loop_total for p in me.polygons])
+    assert np.array_equal(after[~loop_upper], before[~loop_upper])
+    assert not np.allclose(after[loop_upper], before[loop_upper])
+
+
+def test_xatlas_operator_maps_every_loop_and_refuses_a_ninth_map(extension):
+    fresh()
+    bpy.ops.mesh.primitive_monkey_add()
+    obj = bpy.context.object
+    assert bpy.ops.ombrage.xatlas_unwrap(padding=4) == {"FINISHED"}
+    uv = _uv(obj, "Ombrage UV")
+    assert np.isfinite(uv).all() and uv.min() >= 0 and uv.max() <= 1 and len(uv) == len(obj.data.loops)
+    while len(obj.data.uv_layers) < 8:
+        obj.data.uv_layers.new()
+    with pytest.raises(RuntimeError, match="already has 8 UV maps"):  # headless, an ERROR report raises
+        bpy.ops.ombrage.uv_project(projection="planar")
+    assert len(obj.data.uv_layers) == 8

@@ -15,7 +15,8 @@ pytest.importorskip("bpy")
 pytestmark = pytest.mark.bpy
 ROOT = Path(__file__).resolve().parents[1]
 
-INSTALL = textwrap.dedent("""
+OPERATORS = ("convert_material", "set_shading", "texture_preview", "uv_project", "xatlas_unwrap")
+INSTALL = f"OPERATORS = {OPERATORS!r}\n" + textwrap.dedent("""
     import json, sys, bpy
     from pathlib import Path
     zip_path, out = sys.argv[-2], sys.argv[-1]
@@ -28,7 +29,7 @@ INSTALL = textwrap.dedent("""
     import xatlas
     report["xatlas"] = xatlas.__file__
     report["site"] = str(site)
-    report["operators"] = [op for op in ("convert_material", "set_shading") if hasattr(bpy.ops.ombrage, op)
+    report["operators"] = [op for op in OPERATORS if hasattr(bpy.ops.ombrage, op)
                            and bpy.ops.ombrage.__getattr__(op).get_rna_type() is not None]
     report["panels"] = [p for p in ("OMBRAGE_PT_material", "OMBRAGE_PT_light", "OMBRAGE_PT_world", "OMBRAGE_PT_object")
                         if hasattr(bpy.types, p)]
@@ -60,7 +61,7 @@ def test_built_zip_installs_enables_and_uninstalls_cleanly(tmp_path):
     report = json.loads(out.read_text())
     assert report["enabled"]
     assert report["xatlas"].startswith(report["site"]) and str(tmp_path) in report["xatlas"]
-    assert report["operators"] == ["convert_material", "set_shading"]
+    assert report["operators"] == list(OPERATORS)
     assert len(report["panels"]) == 4 and report["engine"] == ["OMBRAGE_NUMPY"] and report["light_props"]
     assert report["after_disable"] == [False, False, [], False, False]
     assert report["after_uninstall"] == [False, False]

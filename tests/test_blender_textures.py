@@ -11,7 +11,7 @@ from ombrage.pipeline import scene as S
 from ombrage.pipeline.meshes import primitives
 from ombrage.pipeline.recipe import look_at
 from ombrage.pipeline.texture import Sampler, Texture
-from ombrage.pipeline.uv.project import planar, spherical
+from ombrage.pipeline.uv.project import project
 
 pytestmark = pytest.mark.bpy
 SAMPLERS = [("nearest", "repeat", "repeat"), ("nearest", "clamp_to_edge", "clamp_to_edge"),
@@ -30,7 +30,7 @@ def test_magnification_and_wrap_modes_match():
     objects = []
     for k, (filt, s, t) in enumerate(SAMPLERS):
         mesh = primitives.plane(1.8)
-        mesh.uvs = planar(mesh.positions, mesh.triangles) * 3.0 - 1.0  # −1 … 2: three periods
+        mesh.uvs = project("planar", mesh.positions, mesh.triangles) * 3.0 - 1.0  # −1 … 2: three periods
         sampler = Sampler(wrap_s=s, wrap_t=t, mag_filter=filt, min_filter=filt)
         material = S.Material(name=f"{filt} {s} {t}", model="ambient", ambient=np.ones(3),
                               textures={"diffuse": S.TextureMap(texture, sampler)})
@@ -48,7 +48,7 @@ def test_lit_diffuse_and_specular_maps_match():
     uvgrid = Texture(np.random.default_rng(2).random((16, 32, 3)).astype(np.float32), name="grid")
     shine = Texture(np.linspace(0, 1, 16 * 32).reshape(16, 32, 1).repeat(3, 2).astype(np.float32), name="shine")
     mesh = primitives.uv_sphere(32, 16, radius=1.2)
-    mesh.uvs = spherical(mesh.positions, mesh.triangles)
+    mesh.uvs = project("spherical", mesh.positions, mesh.triangles)
     sampler = Sampler(mag_filter="linear", min_filter="linear")  # level 0 where the poles minify
     material = S.Material(name="globe", model="blinn_phong", ambient=np.full(3, 0.3), diffuse=np.full(3, 0.8),
                           specular=np.full(3, 0.6), shininess=30.0,

@@ -5,12 +5,12 @@ import pytest
 
 from ombrage.pipeline.meshes import primitives
 from ombrage.pipeline.uv.distortion import distortion
-from ombrage.pipeline.uv.project import planar, spherical
+from ombrage.pipeline.uv.project import project
 
 
 def test_planar_map_of_a_flat_square_is_undistorted():
     mesh = primitives.plane(2.0)
-    d = distortion(mesh, planar(mesh.positions, mesh.triangles))
+    d = distortion(mesh, project("planar", mesh.positions, mesh.triangles))
     assert d.area == pytest.approx(0, abs=1e-12) and d.angle == pytest.approx(0, abs=1e-12)
     assert d.l2 == pytest.approx(1.0) and d.linf == pytest.approx(1.0)
 
@@ -19,7 +19,7 @@ def test_square_stretched_twice_along_u():
     """uv = (2x, y) on the unit square: Γ = 1, γ = ½ per unit UV; scaled by √(A_uv/A) = √2:
     L2 = √((1 + ¼)/2)·√2, L∞ = √2; the 45° corners become atan(½) and 90° − atan(½)."""
     mesh = primitives.plane(2.0)
-    uv = planar(mesh.positions, mesh.triangles) * np.array([2.0, 1.0])
+    uv = project("planar", mesh.positions, mesh.triangles) * np.array([2.0, 1.0])
     d = distortion(mesh, uv)
     assert d.area == pytest.approx(0, abs=1e-12)
     assert d.l2 == pytest.approx(np.sqrt(0.625) * np.sqrt(2)) and d.linf == pytest.approx(np.sqrt(2))
@@ -30,7 +30,7 @@ def test_square_stretched_twice_along_u():
 def test_area_stretch_of_an_uneven_map():
     """Two triangles of equal area, one given 3× the UV area of the other: r = 1.5 and 0.5."""
     mesh = primitives.plane(2.0)
-    uv = planar(mesh.positions, mesh.triangles)
+    uv = project("planar", mesh.positions, mesh.triangles)
     uv[0] = np.array([[0, 0], [1, 0], [1, 1]]) * np.sqrt(3)
     uv[1] = np.array([[0, 0], [1, 1], [0, 1]])
     d = distortion(mesh, uv)
@@ -39,5 +39,5 @@ def test_area_stretch_of_an_uneven_map():
 
 def test_spherical_projection_stretches_towards_the_poles():
     mesh = primitives.uv_sphere(32, 16)
-    d = distortion(mesh, spherical(mesh.positions, mesh.triangles))
+    d = distortion(mesh, project("spherical", mesh.positions, mesh.triangles))
     assert d.linf > d.l2 > 1.0 and 0 < d.area < 0.5

@@ -12,7 +12,7 @@ from ombrage.pipeline.raster import render
 from ombrage.pipeline.raster.render import gbuffer
 from ombrage.pipeline.recipe import RecipeError, load_recipe, look_at
 from ombrage.pipeline.texture import Sampler, Texture
-from ombrage.pipeline.uv.project import planar
+from ombrage.pipeline.uv.project import project
 
 
 def _textured(texels, sampler, **material):
@@ -22,7 +22,7 @@ def _textured(texels, sampler, **material):
 
 def _quad(material, matrix=None):
     mesh = primitives.plane(2.0)
-    mesh.uvs = planar(mesh.positions, mesh.triangles)
+    mesh.uvs = project("planar", mesh.positions, mesh.triangles)
     return S.Object("quad", mesh, matrix if matrix is not None else np.eye(4), materials=[material])
 
 

@@ -4,12 +4,12 @@ import numpy as np
 import pytest
 
 from ombrage.pipeline.meshes import primitives
-from ombrage.pipeline.uv.project import cylindrical, planar, spherical
+from ombrage.pipeline.uv.project import project
 
 
 def test_planar_drops_the_axis_and_fits_the_bounds():
     mesh = primitives.cube(2.0)
-    uv = planar(mesh.positions, mesh.triangles, "y")
+    uv = project("planar", mesh.positions, mesh.triangles, "y")
     corners = mesh.positions[mesh.triangles]
     assert np.allclose(uv[..., 0], (corners[..., 0] + 1) / 2) and np.allclose(uv[..., 1], (corners[..., 2] + 1) / 2)
 
@@ -19,7 +19,7 @@ def test_spherical_follows_the_course_around_y():
     mesh = primitives.uv_sphere(24, 12, radius=2.0)
     # turn the Z-up sphere so that its poles lie on the course's Y axis
     p = mesh.positions @ np.array([[1, 0, 0], [0, 0, 1], [0, -1, 0]]).T
-    uv = spherical(p, mesh.triangles, axis="y")
+    uv = project("spherical", p, mesh.triangles, axis="y")
     c = p[mesh.triangles]
     theta = np.mod(np.arctan2(c[..., 0], c[..., 2]) / (2 * np.pi), 1.0)
     interior = (np.hypot(c[..., 0], c[..., 2]) > 1e-6).all(1) & (np.ptp(theta, axis=1) < 0.5)
@@ -29,7 +29,7 @@ def test_spherical_follows_the_course_around_y():
 
 def test_cylindrical_u_and_height():
     mesh = primitives.cylinder(16, radius=1.0, depth=3.0)
-    uv = cylindrical(mesh.positions, mesh.triangles, axis="z")
+    uv = project("cylindrical", mesh.positions, mesh.triangles, axis="z")
     c = mesh.positions[mesh.triangles]
     assert np.allclose(uv[..., 1], (c[..., 2] + 1.5) / 3.0)
     theta = np.mod(np.arctan2(c[..., 0], -c[..., 1]) / (2 * np.pi), 1.0)
@@ -37,11 +37,11 @@ def test_cylindrical_u_and_height():
     assert np.allclose(uv[side, :, 0], theta[side])
 
 
-@pytest.mark.parametrize("project, mesh", [(spherical, primitives.uv_sphere(32, 16)),
-                                           (cylindrical, primitives.cylinder(20)),
-                                           (spherical, primitives.ico_sphere(3))])
-def test_no_face_jumps_across_the_seam(project, mesh):
-    uv = project(mesh.positions, mesh.triangles)
+@pytest.mark.parametrize("kind, mesh", [("spherical", primitives.uv_sphere(32, 16)),
+                                        ("cylindrical", primitives.cylinder(20)),
+                                        ("spherical", primitives.ico_sphere(3))])
+def test_no_face_jumps_across_the_seam(kind, mesh):
+    uv = project(kind, mesh.positions, mesh.triangles)
     around = np.ptp(mesh.positions[mesh.triangles][..., 2], axis=1) > 0  # not the cylinder's flat caps
     span = np.ptp(uv[around, :, 0], axis=1)
     assert span.max() < 0.5
@@ -51,7 +51,7 @@ def test_no_face_jumps_across_the_seam(project, mesh):
 
 def test_pole_corners_take_the_mean_u_of_their_face():
     mesh = primitives.uv_sphere(16, 8)
-    uv = spherical(mesh.positions, mesh.triangles)
+    uv = project("spherical", mesh.positions, mesh.triangles)
     c = mesh.positions[mesh.triangles]
     pole = np.hypot(c[..., 0], c[..., 1]) < 1e-9
     faces = np.flatnonzero(pole.any(1))

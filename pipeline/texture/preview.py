@@ -12,7 +12,7 @@ from .. import scene as S
 from ..meshes import primitives
 from ..raster import render
 from ..recipe import look_at
-from ..uv.project import planar
+from ..uv.project import project
 from .images import checker
 from .texture import Sampler, Texture
 
@@ -31,7 +31,7 @@ def _material(texture, sampler, show_levels=False):
 
 def _receding(texture, sampler, size, show_levels):
     mesh = primitives.plane(400.0)
-    mesh.uvs = planar(mesh.positions, mesh.triangles) * FLOOR_REPEATS
+    mesh.uvs = project("planar", mesh.positions, mesh.triangles) * FLOOR_REPEATS
     floor = S.Object("floor", mesh, np.eye(4), materials=[_material(texture, sampler, show_levels)])
     camera = S.Camera(matrix=look_at(np.array([0.0, -190.0, 6.0]), np.array([0.0, -140.0, 0.0]), np.array([0, 0, 1.0])),
                       fov=np.radians(70))
@@ -40,7 +40,7 @@ def _receding(texture, sampler, size, show_levels):
 
 def _tilted(texture, sampler, size):
     mesh = primitives.plane(2.0)
-    mesh.uvs = planar(mesh.positions, mesh.triangles) * 3.0 - 1.0
+    mesh.uvs = project("planar", mesh.positions, mesh.triangles) * 3.0 - 1.0
     m = np.eye(4)
     m[:3, :3] = np.array([[1, 0, 0], [0, np.cos(1.1), -np.sin(1.1)], [0, np.sin(1.1), np.cos(1.1)]])
     quad = S.Object("quad", mesh, m, materials=[_material(texture, sampler)])

@@ -22,38 +22,46 @@ class Distortion:
     corner_angle: np.ndarray  # (T, 3)
 
 
+def _length(v):
+    return np.sqrt(np.einsum("...d,...d->...", v, v))
+
+
+def _cross_size(a, b):
+    """|a × b| for 3D vectors, |a_x b_y − a_y b_x| for 2D ones."""
+    if a.shape[-1] == 2:
+        return np.abs(a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0])
+    return _length(np.cross(a, b))
+
+
 def _corner_angles(p):
-    """(T, 3) interior angles of triangles with corners p (T, 3, d)."""
-    a = np.roll(p, -1, 1) - p
-    b = np.roll(p, 1, 1) - p
-    cos = np.einsum("tkd,tkd->tk", a, b) / np.maximum(np.linalg.norm(a, axis=-1) * np.linalg.norm(b, axis=-1), 1e-300)
+    """(T, 3) interior angles of triangles with corners p (T, 3, d), by the law of cosines on
+    the lengths of the opposite edges."""
+    edge = _length(p[:, [2, 0, 1]] - p[:, [1, 2, 0]])  # edge k is opposite corner k
+    a, b, c = edge, edge[:, [1, 2, 0]], edge[:, [2, 0, 1]]
+    cos = np.divide(b * b + c * c - a * a, 2 * b * c, out=np.ones_like(a), where=b * c > 0)
     return np.arccos(np.clip(cos, -1.0, 1.0))
 
 
-def _area3(p):
-    return 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=-1)
-
-
-def _area2(q):
-    e1, e2 = q[:, 1] - q[:, 0], q[:, 2] - q[:, 0]
-    return 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+def _area(p):
+    return 0.5 * _cross_size(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
 
 
 def distortion(mesh, uvs):
     """Distortion of per-corner UVs (T, 3, 2) over a scene mesh."""
     p, q = mesh.positions[mesh.triangles], np.asarray(uvs, float)
-    area, uv_area = _area3(p), _area2(q)
+    area, uv_area = _area(p), _area(q)
     total, uv_total = area.sum(), uv_area.sum()
     ratio = np.divide(uv_area, area, out=np.zeros_like(area), where=area > 0) * (total / max(uv_total, 1e-300))
     face_area = 1.0 - np.where(ratio > 1, 1 / np.maximum(ratio, 1e-300), ratio)
     corner_angle = np.abs(_corner_angles(q) - _corner_angles(p)) / np.pi
     # Jacobian ∂p/∂(s, t): solve [q1−q0, q2−q0] J = [p1−p0, p2−p0] per triangle
-    duv = np.stack([q[:, 1] - q[:, 0], q[:, 2] - q[:, 0]], 1)  # (T, 2, 2)
-    dp = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]], 1)  # (T, 2, 3)
-    ok = np.abs(np.linalg.det(duv)) > 1e-300
-    J = np.zeros((len(p), 2, 3))
-    J[ok] = np.linalg.solve(duv[ok], dp[ok])
-    a, b, c = (np.einsum("tk,tk->t", J[:, i], J[:, j]) for i, j in ((0, 0), (0, 1), (1, 1)))
+    e1, e2 = q[:, 1] - q[:, 0], q[:, 2] - q[:, 0]
+    det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    inv = np.divide(1.0, det, out=np.zeros_like(det), where=np.abs(det) > 1e-300)[:, None]
+    d1, d2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+    S_s = (e2[:, 1:2] * d1 - e1[:, 1:2] * d2) * inv  # ∂p/∂s and ∂p/∂t by the 2 × 2 inverse
+    S_t = (e1[:, 0:1] * d2 - e2[:, 0:1] * d1) * inv
+    a, b, c = (np.einsum("tk,tk->t", x, y) for x, y in ((S_s, S_s), (S_s, S_t), (S_t, S_t)))
     root = np.sqrt((a - c) ** 2 + 4 * b * b)
     big, small = np.sqrt(np.maximum((a + c + root) / 2, 0)), np.sqrt(np.maximum((a + c - root) / 2, 0))
     scale = np.sqrt(uv_total / total)

@@ -23,57 +23,63 @@ def _frame(points, axis):
 
 
 def _bounds01(x):
-    lo, hi = x.min(), x.max()
+    lo, hi = x.min(initial=np.inf), x.max(initial=-np.inf)
     return (x - lo) / (hi - lo) if hi > lo else np.zeros_like(x)
 
 
 PLANAR = {"x": (1, 2), "y": (0, 2), "z": (0, 1)}  # (u, v) coordinates when projecting along the axis
 
 
-def planar(positions, triangles, axis="z"):
-    """Drop `axis`, scale the other two to the mesh's bounds: UVs in [0, 1]."""
-    p = np.asarray(positions, float)
+def planar(points, starts, axis="z"):
+    """Drop `axis`, scale the other two to the corners' bounds: UVs in [0, 1]."""
     i, j = PLANAR[axis]
-    uv = np.stack([_bounds01(p[:, i]), _bounds01(p[:, j])], -1)
-    return uv[triangles]
+    return np.stack([_bounds01(points[:, i]), _bounds01(points[:, j])], -1)
 
 
 def _angle_u(e1, e2):
     return np.mod(np.arctan2(e1, e2) / (2 * np.pi), 1.0)
 
 
-def _fix_seam_and_poles(u, on_axis):
-    """Per-face u (T, 3): continuous across the seam; pole corners take their face's mean."""
-    u = u.copy()
+def _fix_seam_and_poles(u, on_axis, starts):
+    """Corner u of faces (corners of face f from starts[f]): continuous across the seam, and
+    pole corners at their face's mean."""
+    counts = np.diff(np.append(starts, len(u)))
+    face = np.repeat(np.arange(len(starts)), counts)
     known = ~on_axis
-    lo = np.where(known, u, np.inf).min(1)
-    hi = np.where(known, u, -np.inf).max(1)
-    crosses = (hi - lo) > 0.5
-    u[crosses[:, None] & (u < 0.5) & known] += 1.0
-    count = known.sum(1)
-    mean = np.where(known, u, 0.0).sum(1) / np.maximum(count, 1)
-    return np.where(on_axis, mean[:, None], u)
+    lo = np.minimum.reduceat(np.where(known, u, np.inf), starts)
+    hi = np.maximum.reduceat(np.where(known, u, -np.inf), starts)
+    u = np.where((hi - lo > 0.5)[face] & (u < 0.5) & known, u + 1.0, u)
+    mean = np.add.reduceat(np.where(known, u, 0.0), starts) / np.maximum(np.add.reduceat(known, starts), 1)
+    return np.where(on_axis, mean[face], u)
 
 
-def cylindrical(positions, triangles, axis="z", center=(0.0, 0.0, 0.0)):
-    """u = θ/2π around `axis` through `center`, v = height along it scaled to [0, 1]."""
-    h, e1, e2 = _frame(np.asarray(positions, float) - center, axis)
+def cylindrical(points, starts, axis="z"):
+    """u = θ/2π around `axis` (through the origin), v = height along it scaled to [0, 1]."""
+    h, e1, e2 = _frame(points, axis)
     radius = np.hypot(e1, e2)
-    on_axis = (radius <= 1e-9 * max(radius.max(), 1e-300))[triangles]
-    u = _fix_seam_and_poles(_angle_u(e1, e2)[triangles], on_axis)
-    return np.stack([u, _bounds01(h)[triangles]], -1)
+    on_axis = radius <= 1e-9 * max(radius.max(initial=0.0), 1e-300)
+    return np.stack([_fix_seam_and_poles(_angle_u(e1, e2), on_axis, starts), _bounds01(h)], -1)
 
 
-def spherical(positions, triangles, axis="z", center=(0.0, 0.0, 0.0)):
-    """u = θ/2π around `axis` through `center`, v = φ/π + ½ with φ = asin(h/R) the latitude."""
-    h, e1, e2 = _frame(np.asarray(positions, float) - center, axis)
+def spherical(points, starts, axis="z"):
+    """u = θ/2π around `axis` (through the origin), v = φ/π + ½ with φ = asin(h/R) the latitude."""
+    h, e1, e2 = _frame(points, axis)
     R = np.sqrt(h * h + e1 * e1 + e2 * e2)
     v = np.arcsin(np.clip(np.divide(h, R, out=np.zeros_like(R), where=R > 0), -1, 1)) / np.pi + 0.5
-    on_axis = (np.hypot(e1, e2) <= 1e-9 * max(R.max(), 1e-300))[triangles]
-    u = _fix_seam_and_poles(_angle_u(e1, e2)[triangles], on_axis)
-    return np.stack([u, v[triangles]], -1)
+    on_axis = np.hypot(e1, e2) <= 1e-9 * max(R.max(initial=0.0), 1e-300)
+    return np.stack([_fix_seam_and_poles(_angle_u(e1, e2), on_axis, starts), v], -1)
+
+
+PROJECT = {"planar": planar, "cylindrical": cylindrical, "spherical": spherical}
+
+
+def project_faces(kind, points, starts, axis="z"):
+    """UVs (N, 2) of N face corners at `points` (N, 3) (relative to the projection's centre),
+    the corners of face f starting at starts[f]: the seam and poles are handled per face."""
+    return PROJECT[kind](np.asarray(points, float), np.asarray(starts, np.int64), axis)
 
 
 def project(kind, positions, triangles, axis="z"):
-    """Per-corner UVs (T, 3, 2) of a mesh by one of PROJECTIONS, in its object space."""
-    return {"planar": planar, "cylindrical": cylindrical, "spherical": spherical}[kind](positions, triangles, axis)
+    """Per-corner UVs (T, 3, 2) of a scene mesh by one of PROJECTIONS, in its object space."""
+    points = np.asarray(positions, float)[triangles].reshape(-1, 3)
+    return project_faces(kind, points, np.arange(0, len(points), 3), axis).reshape(-1, 3, 2)

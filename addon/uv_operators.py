@@ -1,0 +1,107 @@
+"""UV operators (UV > Unwrap menu and F3): the course's projections and the xatlas unwrap. They
+write a new UV map by default, work on the selected faces in Edit Mode and on the whole mesh in
+Object Mode, are undoable, and report the distortion of what they wrote."""
+
+import bpy
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
+
+from ..pipeline.blender.uvmaps import UVMapError, project_mesh, unwrap_mesh
+from ..pipeline.uv.unwrap import UnwrapError
+
+AXIS_ITEMS = [(a, a.upper(), f"Project around / along the {a.upper()} axis") for a in "xyz"]
+
+
+def _report(op, obj, layer, d, extra=""):
+    op.report({"INFO"}, f"{obj.name}: UV map '{layer.name}'{extra}: stretch L2 {d.l2:.3f}, L∞ {d.linf:.2f}, "
+                        f"area {d.area:.3f}, angle {d.angle:.3f}")
+
+
+class _MeshOperator:
+    bl_options = {"REGISTER", "UNDO"}
+
+    uv_map: StringProperty(name="UV Map", default="",
+                           description="UV map to write (empty: a new one; the active map is never overwritten silently)")
+
+    @classmethod
+    def poll(cls, context):
+        return context.object is not None and context.object.type == "MESH"
+
+    def execute(self, context):
+        obj = context.object
+        editing = obj.mode == "EDIT"
+        if editing:  # mesh data (and the selection) are only up to date in Object Mode
+            bpy.ops.object.mode_set(mode="OBJECT")
+        try:
+            self.apply(obj, selected_only=editing, context=context)
+        except (UVMapError, UnwrapError) as e:
+            self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
+        finally:
+            if editing:
+                bpy.ops.object.mode_set(mode="EDIT")
+        return {"FINISHED"}
+
+
+class OMBRAGE_OT_uv_project(_MeshOperator, bpy.types.Operator):
+    """Project UVs as the course defines it (§9.4): planar, cylindrical (u = θ/2π, v = height) or
+    spherical (u = θ/2π, v from the latitude), with no face jumping across the seam"""
+
+    bl_idname = "ombrage.uv_project"
+    bl_label = "Ombrage Projection"
+
+    projection: EnumProperty(name="Projection", items=[
+        ("planar", "Planar", "Drop the axis, fit the bounds"),
+        ("cylindrical", "Cylindrical", "u = θ/2π around the axis, v = height"),
+        ("spherical", "Spherical", "u = θ/2π, v = φ/π + ½ with the latitude φ")], default="spherical")
+    axis: EnumProperty(name="Axis", items=AXIS_ITEMS, default="z")
+    space: EnumProperty(name="Space", items=[("OBJECT", "Object", "Around the object's origin and axes"),
+                                             ("WORLD", "World", "Around the world origin and axes")], default="OBJECT")
+
+    def apply(self, obj, selected_only, context):
+        layer, d = project_mesh(obj, self.projection, self.axis, self.space, selected_only, self.uv_map or None)
+        _report(self, obj, layer, d)
+
+
+class OMBRAGE_OT_xatlas_unwrap(_MeshOperator, bpy.types.Operator):
+    """Unwrap the whole mesh into packed charts with xatlas (the extension's bundled wheel)"""
+
+    bl_idname = "ombrage.xatlas_unwrap"
+    bl_label = "Ombrage xatlas Unwrap"
+
+    padding: IntProperty(name="Padding", default=2, min=0, max=64, description="Texels between charts")
+    resolution: IntProperty(name="Resolution", default=1024, min=0, max=16384, description="Atlas size in texels")
+    max_chart_area: FloatProperty(name="Max Chart Area", default=0.0, min=0.0, description="0: no limit")
+    max_iterations: IntProperty(name="Max Iterations", default=1, min=1, max=16)
+    brute_force: BoolProperty(name="Brute Force", default=False, description="Slower, tighter packing")
+
+    def apply(self, obj, selected_only, context):
+        wm = context.window_manager
+        wm.progress_begin(0, 100)
+        try:
+            layer, report, d = unwrap_mesh(obj, self.uv_map or None, lambda f, stage: wm.progress_update(int(100 * f)),
+                                           padding=self.padding, resolution=self.resolution,
+                                           max_chart_area=self.max_chart_area, max_iterations=self.max_iterations,
+                                           brute_force=self.brute_force)
+        finally:
+            wm.progress_end()
+        for warning in report.warnings:
+            self.report({"WARNING"}, f"{obj.name}: {warning}")
+        _report(self, obj, layer, d, f", {report.charts} charts, {report.utilization:.0%} used")
+
+
+def uv_menu(self, context):
+    layout = self.layout
+    layout.separator()
+    layout.operator_menu_enum(OMBRAGE_OT_uv_project.bl_idname, "projection", text="Ombrage Projection")
+    layout.operator(OMBRAGE_OT_xatlas_unwrap.bl_idname)
+
+
+CLASSES = (OMBRAGE_OT_uv_project, OMBRAGE_OT_xatlas_unwrap)
+
+
+def register():
+    bpy.types.VIEW3D_MT_uv_map.append(uv_menu)
+
+
+def unregister():
+    bpy.types.VIEW3D_MT_uv_map.remove(uv_menu)

@@ -1,0 +1,95 @@
+"""UV maps on Blender meshes: the course's projections (§9.4) and the xatlas unwrap, written into
+a new UV map (or one the user names), over the whole mesh or its selected faces, vectorized with
+`foreach_get` / `foreach_set`, with the distortion of the result."""
+
+import numpy as np
+
+from .. import scene as S
+from ..uv.distortion import distortion
+from ..uv.project import project_faces
+from ..uv.unwrap import unwrap
+
+MAX_UV_MAPS = 8  # Blender's limit
+
+
+class UVMapError(ValueError):
+    """A UV map that cannot be written; the message names the object."""
+
+
+def _get(collection, attribute, width, dtype):
+    out = np.empty(len(collection) * width, dtype)
+    collection.foreach_get(attribute, out)
+    return out.reshape(-1, width) if width > 1 else out
+
+
+def target_layer(obj, name=None):
+    """The UV map to write: `name` if the mesh has it, else a new one (never the active one silently)."""
+    me = obj.data
+    if name and name in me.uv_layers:
+        return me.uv_layers[name]
+    if len(me.uv_layers) >= MAX_UV_MAPS:
+        raise UVMapError(f"object '{obj.name}': its mesh already has {MAX_UV_MAPS} UV maps (Blender's limit): "
+                         "name one to overwrite")
+    layer = me.uv_layers.new(name=name or "Ombrage UV", do_init=False)
+    me.uv_layers.active = layer
+    return layer
+
+
+def _face_loops(me, selected_only):
+    """(loops of the chosen faces, where each face starts among them, the chosen faces)."""
+    starts = _get(me.polygons, "loop_start", 1, np.int64)
+    totals = _get(me.polygons, "loop_total", 1, np.int64)
+    faces = np.arange(len(starts))
+    if selected_only:
+        faces = np.flatnonzero(_get(me.polygons, "select", 1, bool))
+    counts = totals[faces]
+    first = np.cumsum(counts) - counts
+    loops = np.repeat(starts[faces], counts) + np.arange(counts.sum()) - np.repeat(first, counts)
+    return loops, first, faces
+
+
+def _write(layer, loops, uv):
+    data = _get(layer.uv, "vector", 2, np.float32)
+    data[loops] = uv
+    layer.uv.foreach_set("vector", data.ravel())
+
+
+def _distortion(me, layer, faces):
+    """Distortion of the written map over the loop triangles of `faces`."""
+    me.calc_loop_triangles()
+    tris = me.loop_triangles
+    polygon = _get(tris, "polygon_index", 1, np.int64)
+    keep = np.isin(polygon, faces)
+    loops = _get(tris, "loops", 3, np.int64)[keep]
+    mesh = S.Mesh(_get(me.vertices, "co", 3, np.float32), _get(tris, "vertices", 3, np.int64)[keep])
+    return distortion(mesh, _get(layer.uv, "vector", 2, np.float32)[loops])
+
+
+def project_mesh(obj, kind, axis="z", space="OBJECT", selected_only=False, name=None):
+    """Project the object's mesh (object space, or world space with the object's matrix) with
+    one of the course's projections; returns (the UV map written, its Distortion)."""
+    me = obj.data
+    layer = target_layer(obj, name)
+    loops, first, faces = _face_loops(me, selected_only)
+    if not len(loops):
+        raise UVMapError(f"object '{obj.name}': no faces selected to project")
+    points = _get(me.vertices, "co", 3, np.float32).astype(float)[_get(me.loops, "vertex_index", 1, np.int64)[loops]]
+    if space == "WORLD":
+        m = np.array(obj.matrix_world)
+        points = points @ m[:3, :3].T + m[:3, 3]
+    _write(layer, loops, project_faces(kind, points, first, axis))
+    return layer, _distortion(me, layer, faces)
+
+
+def unwrap_mesh(obj, name=None, progress=lambda fraction, stage: None, **options):
+    """Unwrap the object's mesh with xatlas (options of `pipeline.uv.unwrap.unwrap`); returns
+    (the UV map written, the UnwrapReport, its Distortion)."""
+    me = obj.data
+    me.calc_loop_triangles()
+    tris = me.loop_triangles
+    mesh = S.Mesh(_get(me.vertices, "co", 3, np.float32), _get(tris, "vertices", 3, np.int64),
+                  polygons=_get(tris, "polygon_index", 1, np.int64))
+    uvs, report = unwrap(mesh, progress=progress, **options)
+    layer = target_layer(obj, name)
+    _write(layer, _get(tris, "loops", 3, np.int64).ravel(), uvs.reshape(-1, 2))
+    return layer, report, _distortion(me, layer, np.arange(len(me.polygons)))
