@@ -31,6 +31,7 @@ extension: $(VENV)/.installed
 
 bench: $(VENV)/.installed
 	$(PY) benchmarks/raster.py
+	$(PY) benchmarks/uv.py
 
 clean:
 	rm -rf out dist wheels $(VENV) $(LTS)
