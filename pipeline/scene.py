@@ -81,9 +81,9 @@ class TextureMap:
     blend: str = "multiply"  # a light map multiplies the lit colour or is added to it ("add")
 
 
-# Maps multiply their coefficient: diffuse p_d (and p_a), specular p_s, emission e; a light map
-# multiplies or adds to the result.
-TEXTURE_KINDS = ("diffuse", "specular", "emission", "light")
+# Maps multiply their coefficient: diffuse p_d (and p_a), specular p_s, emission e, alpha t (by
+# the mean of its RGB); a light map multiplies or adds to the result.
+TEXTURE_KINDS = ("diffuse", "specular", "emission", "alpha", "light")
 LIGHT_MAP_BLENDS = ("multiply", "add")
 
 

@@ -62,3 +62,25 @@ def test_lit_diffuse_and_specular_maps_match():
     bscene = blender_scene(model)
     images = {e: engine_image(bscene, e) for e in ("numpy", "cycles", "eevee")}
     assert_equal("diffuse + specular maps (magnified)", images)
+
+
+def test_alpha_map_matches():
+    holes = np.random.default_rng(5).random((8, 8, 1)).repeat(3, 2).astype(np.float32)
+    holes[holes < 0.3] = 0.0  # fully transparent texels too
+    quad = primitives.plane(2.0)
+    quad.uvs = project("planar", quad.positions, quad.triangles)
+    lace = S.Material(name="lace", model="ambient", ambient=np.array([0.9, 0.3, 0.1]),
+                      textures={"alpha": S.TextureMap(Texture(holes, name="holes"), Sampler(mag_filter="nearest",
+                                                                                           min_filter="nearest"))})
+    wall = S.Material(name="wall", model="ambient", ambient=np.array([0.1, 0.4, 0.8]))
+    face = np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0]], float)
+    front, back = translate(0, -0.5, 0), translate(0, 1.0, 0)
+    front[:3, :3] = back[:3, :3] = face
+    back[:3, :3] *= 1.5
+    model = S.Scene(render=S.RenderSettings(128, 96, np.zeros(3), transparent=True), camera=_camera(128, 96),
+                    ambient=S.Ambient(intensity=1.0),
+                    objects=[S.Object("lace", quad, front, materials=[lace]),
+                             S.Object("wall", primitives.plane(2.0), back, materials=[wall])])
+    bscene = blender_scene(model)
+    images = {e: engine_image(bscene, e) for e in ("numpy", "cycles", "eevee")}
+    assert_equal("alpha map over a wall", images)

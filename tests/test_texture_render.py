@@ -176,3 +176,21 @@ def test_preview_far_floor_averages_under_trilinear_and_aliases_under_nearest():
     assert np.abs(tiles[1][band] - 0.475).max() < 0.05
     single_texel = np.minimum(np.abs(tiles[0][band] - 0.05), np.abs(tiles[0][band] - 0.9)) < 1e-3
     assert single_texel.mean() > 0.95
+
+
+def test_alpha_map_blends_with_what_is_behind():
+    """t = t_material × mean(RGB of the alpha map): texels 0, ½, 1 over an opaque green wall."""
+    coverage = np.array([[[0, 0, 0], [1, 1, 1]], [[0.5, 0.5, 0.5], [1, 1, 1]]], np.float32)
+    red = S.Material(model="ambient", ambient=np.array([1.0, 0.0, 0.0]),
+                     textures={"alpha": S.TextureMap(Texture(coverage), Sampler(mag_filter="nearest"))})
+    wall = S.Object("wall", primitives.plane(4.0), translate(0, 0, -1),
+                    materials=[S.Material(model="ambient", ambient=np.array([0.0, 1.0, 0.0]))])
+    scene = make_scene([_quad(red), wall], width=64, height=64, camera=_ortho_camera(), ambient=1.0)
+    image = render(scene)
+    # texel rows: v < ½ is the image's bottom row (0, 1), v ≥ ½ the top row (½, 1)
+    assert np.allclose(image[48, 16, :3], [0, 1, 0]) and np.allclose(image[48, 48, :3], [1, 0, 0])
+    assert np.allclose(image[16, 16, :3], [0.5, 0.5, 0]) and np.allclose(image[16, 48, :3], [1, 0, 0])
+    scene.objects = [_quad(red)]
+    scene.render.transparent = True
+    film = render(scene)[..., 3]
+    assert np.allclose([film[48, 16], film[16, 16], film[16, 48]], [0.0, 0.5, 1.0])

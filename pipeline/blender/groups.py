@@ -15,6 +15,7 @@ from types import SimpleNamespace
 
 from .. import models
 from ..models import MODEL_TERMS, Terms
+from ..texture.maps import coverage
 from .nodeops import COLUMN, NodeOps, get_or_create
 
 SHADE_ATTRIBUTE = "ombrage_shade"  # the flat / Gouraud colour
@@ -94,7 +95,7 @@ class ParamLight(Params):
 
 # Texture maps (§9.2) plug into these: each multiplies its coefficients, white when nothing is linked.
 MAP_INPUTS = {"diffuse": ("Diffuse Map", ("ambient", "diffuse")), "specular": ("Specular Map", ("specular",)),
-              "emission": ("Emission Map", ("emission",))}
+              "emission": ("Emission Map", ("emission",)), "alpha": ("Alpha Map", ("alpha",))}
 MATERIAL_SOCKETS = [
     (label, "INPUT", kind, {"default_value": (d,) * 3 + (1.0,), "description": tip} if kind == "NodeSocketColor"
      else {"default_value": d, "min_value": lo, "max_value": hi, "description": tip})
@@ -125,7 +126,9 @@ def material_group(node_groups, model, terms, law, lights):
         material = SimpleNamespace(**{field: given[label] for field, label, *_ in MATERIAL_INPUTS})
         for label, fields in MAP_INPUTS.values():
             for field in fields:
-                setattr(material, field, o.vmul(getattr(material, field), given[label]))
+                value, texel = getattr(material, field), given[label]
+                mapped = o.mul(value, coverage(o, texel)) if field == "alpha" else o.vmul(value, texel)
+                setattr(material, field, mapped)
         I = models.illumination(o, terms, law, material, o.param("world", "I_a", (0.0, 0.0, 0.0)),
                                 [ParamLight(o, n, k) for n, k in lights],
                                 geometry["Position"], geometry["Normal"], geometry["Incoming"])
@@ -137,7 +140,7 @@ def material_group(node_groups, model, terms, law, lights):
         color = o.vadd(o.scale(I, o.sub(1.0, flag)), o.scale(stored, flag))
         emission = o.node("ShaderNodeEmission", [("Color", color), ("Strength", 1.0)])
         transparent = o.node("ShaderNodeBsdfTransparent", column=int(emission.location.x // COLUMN))
-        mix = o.node("ShaderNodeMixShader", [(0, given["Alpha"]), (1, transparent.outputs[0]),
+        mix = o.node("ShaderNodeMixShader", [(0, material.alpha), (1, transparent.outputs[0]),
                                             (2, emission.outputs[0])])
         o.node("NodeGroupOutput", [(0, mix.outputs[0])]).is_active_output = True
 

@@ -78,8 +78,8 @@ def _sync_materials(lights, values):
             continue
         _set(node, "node_tree", material_group(groups, *material_variant(node), lights))
         write_params(node.node_tree, values)
-        _set(material, "surface_render_method",
-             "BLENDED" if material_values(node)["alpha"] < 1.0 else "DITHERED")
+        see_through = material_values(node)["alpha"] < 1.0 or node.inputs["Alpha Map"].is_linked
+        _set(material, "surface_render_method", "BLENDED" if see_through else "DITHERED")
 
 
 def _sync_shading(bscene, lights, values):

@@ -9,7 +9,7 @@ from .clip import clip_triangles
 from .composite import composite
 from .geometry import build_soup
 from .rasterize import rasterize, screen_planes
-from .shade import alphas, shade
+from .shade import alpha_mapped, alphas, fragment_coverage, shade
 
 NO_FRAGMENT = np.iinfo(np.uint64).max
 
@@ -72,7 +72,11 @@ def gbuffer(scene, width, height):
     clip = to_clip(scene.camera, width, height, soup.positions.reshape(-1, 3)).reshape(-1, 3, 4)
     clip, bary, tri = clip_triangles(clip, scene.camera, width, height)
     frags = rasterize(clip, width, height)
+    planes = screen_planes(clip, width, height) if any(m.textures for m in soup.materials) else None
     t = alphas(soup, tri[frags.tri])
+    mapped = np.flatnonzero(alpha_mapped(soup, tri[frags.tri]))
+    if len(mapped):  # §9.2 alpha maps: t per fragment, so coverage is known before depth sorting
+        t[mapped] *= fragment_coverage(soup, *_samples(frags, clip, bary, tri, soup, mapped, planes))
     winner = _nearest_opaque(frags, t >= 1.0, n_pixels)
     hit = np.flatnonzero(winner >= 0)
     far = np.full(n_pixels, np.inf)
@@ -83,7 +87,6 @@ def gbuffer(scene, width, height):
     layer, dist = layer[front], dist[front]
     order = np.lexsort((dist, frags.pixel[layer]))
     layer, dist = layer[order], dist[order]
-    planes = screen_planes(clip, width, height) if any(m.textures for m in soup.materials) else None
     opaque_tri, opaque_bary, opaque_d = _samples(frags, clip, bary, tri, soup, winner[hit], planes)
     layer_tri, layer_bary, layer_d = _samples(frags, clip, bary, tri, soup, layer, planes)
     layers = (frags.pixel[layer], dist, layer_tri, layer_bary, layer_d, t[layer])

@@ -12,6 +12,7 @@ from ..ops import numpy_ops
 from ..models import Terms
 from ..scene import SHADING_MODES
 from ..texture import sample
+from ..texture.maps import coverage
 from ..texture.sample import level_view
 from .camera import view_vectors
 
@@ -105,3 +106,20 @@ def shade(scene, soup, tri, bary, dbary=None):
 def alphas(soup, tri):
     """Material alpha t of each sample's triangle."""
     return np.array([m.alpha for m in soup.materials] or [1.0])[soup.material[tri]]
+
+
+def alpha_mapped(soup, tri):
+    """Whether each sample's material has an alpha map."""
+    return np.array(["alpha" in m.textures for m in soup.materials] or [False])[soup.material[tri]]
+
+
+def fragment_coverage(soup, tri, bary, dbary):
+    """The alpha maps' values at samples (all on alpha-mapped materials)."""
+    out = np.empty(len(tri))
+    material = soup.material[tri]
+    for m in np.unique(material):
+        at = material == m
+        rgb = texture_color(soup.materials[m].textures["alpha"], soup.uvs[tri[at]], bary[at],
+                            tuple(d[at] for d in dbary))
+        out[at] = coverage(numpy_ops, rgb)
+    return out
