@@ -43,11 +43,15 @@ def lambert(o, N, L):
     return o.maximum(o.dot(N, L), 0.0)
 
 
+def reflect(o, N, L):
+    """§5.5 the mirror direction of L about N: R = 2(N·L)N − L."""
+    return o.vsub(o.scale(N, o.mul(o.dot(N, L), 2.0)), L)
+
+
 def phong_specular(o, N, L, V, n):
     """§5.5 Phong: max(0, R·V)^n with R = 2(N·L)N − L, and 0 where N·L ≤ 0."""
-    n_dot_l = o.dot(N, L)
-    R = o.vsub(o.scale(N, o.mul(n_dot_l, 2.0)), L)
-    return o.mul(o.power(o.maximum(o.dot(R, V), 0.0), n), o.greater(n_dot_l, 0.0))
+    R = reflect(o, N, L)
+    return o.mul(o.power(o.maximum(o.dot(R, V), 0.0), n), o.greater(o.dot(N, L), 0.0))
 
 
 def blinn_phong_specular(o, N, L, V, n):

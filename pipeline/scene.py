@@ -82,8 +82,9 @@ class TextureMap:
 
 
 # Maps multiply their coefficient: diffuse p_d (and p_a), specular p_s, emission e, alpha t (by
-# the mean of its RGB); a light map multiplies or adds to the result.
-TEXTURE_KINDS = ("diffuse", "specular", "emission", "alpha", "light")
+# the mean of its RGB); a light map multiplies or adds to the result; an environment map
+# (equirectangular) adds p_s·E(R), the environment seen in the mirror direction R of V.
+TEXTURE_KINDS = ("diffuse", "specular", "emission", "alpha", "light", "environment")
 LIGHT_MAP_BLENDS = ("multiply", "add")
 
 

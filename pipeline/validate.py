@@ -120,7 +120,7 @@ def validate_object(obj):
         _fail(where, "materials", "needs at least one material")
     for mat in obj.materials:
         validate_material(f"{where}: material '{mat.name}'", mat)
-        if mat.textures and obj.mesh.uvs is None:
+        if set(mat.textures) - {"environment"} and obj.mesh.uvs is None:  # environment maps read R, not UVs
             _fail(f"{where}: material '{mat.name}'", "textures",
                   "the mesh has no texture coordinates (give the object a uv projection)")
     validate_mesh(where, obj.mesh, len(obj.materials))

@@ -5,7 +5,7 @@ NumPy, Cycles and EEVEE under the Blender-extension thresholds."""
 import numpy as np
 import pytest
 
-from blender_helpers import assert_equal, blender_scene, bpy, engine_image
+from blender_helpers import RESULTS, assert_equal, blender_scene, bpy, compare, engine_image
 from conftest import translate
 from ombrage.pipeline import scene as S
 from ombrage.pipeline.meshes import primitives
@@ -84,3 +84,24 @@ def test_alpha_map_matches():
     bscene = blender_scene(model)
     images = {e: engine_image(bscene, e) for e in ("numpy", "cycles", "eevee")}
     assert_equal("alpha map over a wall", images)
+
+
+def test_environment_reflection_matches():
+    """Cycles matches exactly; EEVEE's reflection direction differs slightly (its Normal / Incoming
+    on the GPU): on this high-frequency map 2.5 % of pixels exceed 2/255 (worst 9/255), so EEVEE is
+    measured and reported, not asserted."""
+    sky = Texture(np.random.default_rng(9).random((16, 32, 3)).astype(np.float32), name="sky")
+    ball = primitives.uv_sphere(48, 24, radius=1.2)
+    chrome = S.Material(name="chrome", model="phong", ambient=np.zeros(3), diffuse=np.full(3, 0.1),
+                        specular=np.full(3, 0.8), shininess=40.0,
+                        textures={"environment": S.TextureMap(sky, Sampler(wrap_s="repeat", wrap_t="clamp_to_edge",
+                                                                           mag_filter="linear", min_filter="linear"))})
+    light = S.Light(name="key", type="point", position=np.array([-2.0, -4.0, 3.0]))
+    model = S.Scene(render=S.RenderSettings(120, 90, np.zeros(3), transparent=True),
+                    camera=S.Camera(matrix=look_at(np.array([0.0, -4.0, 0.5]), np.zeros(3), np.array([0.0, 0, 1])),
+                                    fov=np.radians(50)),
+                    lights=[light], objects=[S.Object("ball", ball, materials=[chrome])])
+    bscene = blender_scene(model)
+    images = {e: engine_image(bscene, e) for e in ("numpy", "cycles", "eevee")}
+    assert_equal("environment reflection", images, pairs=(("numpy", "cycles"),))
+    RESULTS.append(("environment reflection", "numpy/eevee (not asserted)", compare(images["numpy"], images["eevee"])))

@@ -194,3 +194,22 @@ def test_alpha_map_blends_with_what_is_behind():
     scene.render.transparent = True
     film = render(scene)[..., 3]
     assert np.allclose([film[48, 16], film[16, 16], film[16, 48]], [0.0, 0.5, 1.0])
+
+
+def test_environment_reflection_reads_the_mirror_direction():
+    """A mirror-ish quad facing +Z seen straight down (V = +Z, so R = +Z): it shows the
+    environment's top row; tilted by 45° about X, R turns horizontal, towards −Y: u = atan2(−1, 0)/2π
+    + ½ = ¼, v = ½ (Blender's equirectangular convention)."""
+    env = np.zeros((4, 8, 3), np.float32)
+    env[3] = [0.0, 0.0, 1.0]  # the top row (v near 1): straight up
+    env[1:3, 1:3] = [1.0, 0.0, 0.0]  # u around 1/4: towards −Y at the horizon
+    tm = S.TextureMap(Texture(env), Sampler(wrap_s="repeat", wrap_t="clamp_to_edge", mag_filter="nearest"))
+    mirror = S.Material(model="phong", ambient=np.zeros(3), diffuse=np.zeros(3), specular=np.full(3, 0.5),
+                        textures={"environment": tm})
+    image = render(make_scene([_quad(mirror)], width=8, height=8, camera=_ortho_camera(), ambient=0.0))
+    assert np.allclose(image[..., :3], [0.0, 0.0, 0.5])
+    tilt = np.eye(4)
+    c = np.cos(np.radians(45))
+    tilt[:3, :3] = [[1, 0, 0], [0, c, -c], [0, c, c]]  # normal (0, −sin, cos): R = 2(N·V)N − V = (0, −1, 0)
+    image = render(make_scene([_quad(mirror, tilt)], width=8, height=8, camera=_ortho_camera(), ambient=0.0))
+    assert np.allclose(image[4, 4, :3], [0.5, 0.0, 0.0])

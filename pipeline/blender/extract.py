@@ -9,8 +9,8 @@ import bpy
 import numpy as np
 
 from .. import scene as S
-from .groups import MAP_INPUTS, MATERIAL_INPUTS, SHADING_MODIFIER, parse_terms
-from .textures import read_map
+from .groups import MATERIAL_INPUTS, SHADING_MODIFIER, parse_terms
+from .textures import MAP_LABELS, read_map
 
 LIGHT_TYPES = {"POINT": "point", "SUN": "sun", "SPOT": "spot"}
 GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "FONT", "META", "CURVES"}
@@ -48,7 +48,7 @@ def material_variant(node):
 
 
 def material_textures(node, cache):
-    maps = {kind: read_map(node, kind, cache) for kind in MAP_INPUTS}
+    maps = {kind: read_map(node, kind, cache) for kind in MAP_LABELS}
     return {kind: m for kind, m in maps.items() if m is not None}
 
 

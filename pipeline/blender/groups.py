@@ -15,7 +15,7 @@ from types import SimpleNamespace
 
 from .. import models
 from ..models import MODEL_TERMS, Terms
-from ..texture.maps import coverage
+from ..texture.maps import coverage, equirect
 from .nodeops import COLUMN, NodeOps, get_or_create
 
 SHADE_ATTRIBUTE = "ombrage_shade"  # the flat / Gouraud colour
@@ -96,13 +96,17 @@ class ParamLight(Params):
 # Texture maps (§9.2) plug into these: each multiplies its coefficients, white when nothing is linked.
 MAP_INPUTS = {"diffuse": ("Diffuse Map", ("ambient", "diffuse")), "specular": ("Specular Map", ("specular",)),
               "emission": ("Emission Map", ("emission",)), "alpha": ("Alpha Map", ("alpha",))}
+ENVIRONMENT_INPUT = "Environment Map"
 MATERIAL_SOCKETS = [
     (label, "INPUT", kind, {"default_value": (d,) * 3 + (1.0,), "description": tip} if kind == "NodeSocketColor"
      else {"default_value": d, "min_value": lo, "max_value": hi, "description": tip})
     for _, label, kind, d, lo, hi, tip in MATERIAL_INPUTS] + [
     (label, "INPUT", "NodeSocketColor", {"default_value": (1.0, 1.0, 1.0, 1.0), "hide_value": True,
                                          "description": f"A texture multiplying {' and '.join(fields)} (§9.2)"})
-    for label, fields in MAP_INPUTS.values()] + [("Shader", "OUTPUT", "NodeSocketShader", {})]
+    for label, fields in MAP_INPUTS.values()] + [
+    (ENVIRONMENT_INPUT, "INPUT", "NodeSocketColor", {"default_value": (0.0, 0.0, 0.0, 1.0), "hide_value": True,
+                                                      "description": "E(R): adds p_s·E, the environment in the mirror direction (§9.3)"}),
+    ("Shader", "OUTPUT", "NodeSocketShader", {})]
 MATERIAL_DEFAULTS = {field: (d,) * 3 if kind == "NodeSocketColor" else d for field, _, kind, d, *_ in MATERIAL_INPUTS}
 
 
@@ -138,6 +142,8 @@ def material_group(node_groups, model, terms, law, lights):
         flag = o.node("ShaderNodeAttribute", column=0, attribute_name=SHADED_FLAG,
                       attribute_type="GEOMETRY").outputs["Fac"]
         color = o.vadd(o.scale(I, o.sub(1.0, flag)), o.scale(stored, flag))
+        if terms.specular:  # §9.3 environment reflection, per pixel in every shading mode
+            color = o.vadd(color, o.vmul(material.specular, given[ENVIRONMENT_INPUT]))
         emission = o.node("ShaderNodeEmission", [("Color", color), ("Strength", 1.0)])
         transparent = o.node("ShaderNodeBsdfTransparent", column=int(emission.location.x // COLUMN))
         mix = o.node("ShaderNodeMixShader", [(0, material.alpha), (1, transparent.outputs[0]),
@@ -206,3 +212,20 @@ def shading_group(node_groups, object_name, mode, slots, lights):
     tree = get_or_create(node_groups, f"{SHADING_MODIFIER} · {object_name}", "GeometryNodeTree", key, sockets, build)
     tree["ombrage_shading"] = mode
     return tree
+
+
+def reflection_uv_group(node_groups):
+    """Shader group "Ombrage Reflection UV": the equirectangular (u, v) of the mirror direction of
+    the view about the shading normal (§9.3), to read an environment map with."""
+
+    def build(tree):
+        o = _ops(tree, node_groups)
+        geometry = o.node("ShaderNodeNewGeometry", column=0).outputs
+        R = models.reflect(o, geometry["Normal"], geometry["Incoming"])
+        xyz = o.node("ShaderNodeSeparateXYZ", [(0, R)]).outputs
+        u, v = equirect(o, (xyz[0], xyz[1], xyz[2]))
+        uv = o.node("ShaderNodeCombineXYZ", [(0, u), (1, v)]).outputs[0]
+        o.node("NodeGroupOutput", [(0, uv)]).is_active_output = True
+
+    return get_or_create(node_groups, "Ombrage Reflection UV", "ShaderNodeTree", "",
+                         [("UV", "OUTPUT", "NodeSocketVector", {})], build)

@@ -16,7 +16,7 @@ from ..ops import numpy_ops
 
 MATH = {"add": "ADD", "sub": "SUBTRACT", "mul": "MULTIPLY", "div": "DIVIDE", "maximum": "MAXIMUM",
         "minimum": "MINIMUM", "power": "POWER", "greater": "GREATER_THAN", "cos": "COSINE",
-        "floor": "FLOOR", "fmod": "FLOORED_MODULO"}
+        "floor": "FLOOR", "fmod": "FLOORED_MODULO", "atan2": "ARCTAN2", "sqrt": "SQRT"}
 VECTOR_MATH = {"vadd": "ADD", "vsub": "SUBTRACT", "vmul": "MULTIPLY"}
 GROUP_NODE = {"ShaderNodeTree": "ShaderNodeGroup", "GeometryNodeTree": "GeometryNodeGroup"}
 # Trees built by an older definition are rebuilt: the stamp is a hash of the code that emits them.
@@ -141,6 +141,8 @@ class NodeOps:
     def cos(self, a): return self._math("cos", a)
     def floor(self, a): return self._math("floor", a)
     def fmod(self, a, b): return self._math("fmod", a, b)
+    def atan2(self, a, b): return self._math("atan2", a, b)
+    def sqrt(self, a): return self._math("sqrt", a)
 
     # vectors (Vector Math node)
     def _vector(self, name, a, b):

@@ -18,10 +18,11 @@ import numpy as np
 from ..scene import TextureMap
 from ..texture import Sampler, Texture
 from ..texture.wrap import taps
-from .groups import MAP_INPUTS
+from .groups import ENVIRONMENT_INPUT, MAP_INPUTS, reflection_uv_group
 from .nodeops import NodeOps, get_or_create
 
 IMAGE_PREFIX = "Ombrage · "
+MAP_LABELS = {**{kind: label for kind, (label, _) in MAP_INPUTS.items()}, "environment": ENVIRONMENT_INPUT}
 
 
 def blender_image(texture):
@@ -47,25 +48,30 @@ def sampler_code(sampler):
 
 
 def attach_map(material, node, kind, texture_map):
-    """Feed a texture map into the Ombrage node's input for `kind` (MAP_INPUTS), through its UVs."""
-    if kind not in MAP_INPUTS:
+    """Feed a texture map into the Ombrage node's input for `kind` (MAP_LABELS), through its UVs (or, for an
+    environment map, the mirror direction)."""
+    if kind not in MAP_LABELS:
         raise ValueError(f"material '{material.name}': textures.{kind}: not available in Blender yet "
-                         f"(Blender materials take {', '.join(MAP_INPUTS)} maps)")
+                         f"(Blender materials take {', '.join(MAP_LABELS)} maps)")
     tree = material.node_tree
     group = tree.nodes.new("ShaderNodeGroup")
     group.node_tree = texture_group(bpy.data.node_groups, blender_image(texture_map.texture), texture_map.sampler)
     group["ombrage_sampler"] = json.dumps(dataclasses.asdict(texture_map.sampler))  # min filter, bias: for NumPy
-    group.location = (node.location.x - 260, node.location.y - 200 * (1 + list(MAP_INPUTS).index(kind)))
-    uv = tree.nodes.new("ShaderNodeUVMap")
-    uv.uv_map = "UVMap"
+    group.location = (node.location.x - 260, node.location.y - 200 * (1 + list(MAP_LABELS).index(kind)))
+    if kind == "environment":  # read in the mirror direction, not at the mesh's UVs
+        uv = tree.nodes.new("ShaderNodeGroup")
+        uv.node_tree = reflection_uv_group(bpy.data.node_groups)
+    else:
+        uv = tree.nodes.new("ShaderNodeUVMap")
+        uv.uv_map = "UVMap"
     uv.location = (group.location.x - 200, group.location.y)
     tree.links.new(uv.outputs["UV"], group.inputs["UV"])
-    tree.links.new(group.outputs["Color"], node.inputs[MAP_INPUTS[kind][0]])
+    tree.links.new(group.outputs["Color"], node.inputs[MAP_LABELS[kind]])
 
 
 def read_map(node, kind, cache):
     """The TextureMap linked into an Ombrage node's input for `kind`, or None."""
-    socket = node.inputs[MAP_INPUTS[kind][0]]
+    socket = node.inputs[MAP_LABELS[kind]]
     if not socket.is_linked:
         return None
     source = socket.links[0].from_node

@@ -12,8 +12,8 @@ from ..ops import numpy_ops
 from ..models import Terms
 from ..scene import SHADING_MODES
 from ..texture import sample
-from ..texture.maps import coverage
-from ..texture.sample import level_view
+from ..texture.maps import coverage, equirect
+from ..texture.sample import level_view, sample_level
 from .camera import view_vectors
 
 FLAT, GOURAUD, PHONG = (SHADING_MODES.index(m) for m in ("flat", "gouraud", "phong"))
@@ -70,11 +70,27 @@ def _shade_material(scene, soup, m, tri, bary, dbary):
     for name, group in groups.items():
         part = _lit(scene, soup, m, Terms(**{t: t in group for t in Terms.__dataclass_fields__}), tri, bary)
         color += part if name is None else texture_color(maps[name], soup.uvs[tri], bary, dbary) * part
+    if "environment" in maps and terms.specular:
+        color += _environment(scene, soup, m, tri, bary, dbary)
     light = maps.get("light")
     if light is not None:  # precomputed light, multiplied or added
         baked = texture_color(light, soup.uvs[tri], bary, dbary)
         color = color * baked if light.blend == "multiply" else color + baked
     return color
+
+
+def _environment(scene, soup, m, tri, bary, dbary):
+    """§9.3 environment reflection, p_s·E(R): the equirectangular map in the mirror direction of V
+    about the interpolated normal (in every shading mode), read on level 0."""
+    material, maps = soup.materials[m], soup.materials[m].textures
+    P = np.einsum("ni,nik->nk", bary, soup.positions[tri])
+    N = _unit(np.einsum("ni,nik->nk", bary, soup.corner_normals[tri]))
+    R = models.reflect(numpy_ops, N, view_vectors(scene.camera, P))
+    uv = np.stack(equirect(numpy_ops, (R[:, 0], R[:, 1], R[:, 2])), -1)
+    env = maps["environment"]
+    texel = sample_level(env.texture.levels[0], uv, env.sampler.mag_filter == "linear", env.sampler)
+    p_s = material.specular * (texture_color(maps["specular"], soup.uvs[tri], bary, dbary) if "specular" in maps else 1.0)
+    return p_s * np.broadcast_to(texel[:, :3] if texel.shape[1] >= 3 else texel[:, :1], (len(tri), 3))
 
 
 def texture_color(texture_map, corner_uvs, bary, dbary):
