@@ -105,3 +105,38 @@ def test_environment_reflection_matches():
     images = {e: engine_image(bscene, e) for e in ("numpy", "cycles", "eevee")}
     assert_equal("environment reflection", images, pairs=(("numpy", "cycles"),))
     RESULTS.append(("environment reflection", "numpy/eevee (not asserted)", compare(images["numpy"], images["eevee"])))
+
+
+def test_minification_against_a_supersampled_cycles_ground_truth():
+    """Cycles has no MIP-mapping: 256 samples per pixel over a box of one pixel average the
+    full-resolution texels each pixel covers. LINEAR_MIPMAP_LINEAR approximates that average;
+    NEAREST aliases. Mean absolute errors over the floor are reported (summary) and ordered."""
+    from ombrage.pipeline.blender.render import render_image
+    from ombrage.pipeline.raster import render
+    from ombrage.pipeline.texture.images import checker
+
+    texture = Texture(checker(64, 8), name="minify")
+
+    def scene(min_filter):
+        mesh = primitives.plane(400.0)
+        mesh.uvs = project("planar", mesh.positions, mesh.triangles) * 40.0
+        sampler = Sampler(min_filter=min_filter, mag_filter="nearest")
+        floor = S.Material(name=min_filter, model="ambient", ambient=np.ones(3),
+                           textures={"diffuse": S.TextureMap(texture, sampler)})
+        camera = S.Camera(matrix=look_at(np.array([0.0, -190.0, 6.0]), np.array([0.0, -140.0, 0.0]),
+                                         np.array([0.0, 0, 1])), fov=np.radians(70))
+        return S.Scene(render=S.RenderSettings(128, 64, np.zeros(3), transparent=True), camera=camera,
+                       ambient=S.Ambient(intensity=1.0), objects=[S.Object("floor", mesh, materials=[floor])])
+
+    bscene = blender_scene(scene("nearest"))
+    bscene.ombrage.supersample = 16  # 256 samples over a 1-pixel box
+    truth = render_image(bscene, "cycles")
+    floor = truth[..., 3] > 0.99
+    errors = {f: float(np.abs(render(scene(f))[..., 0] - truth[..., 0])[floor].mean())
+              for f in ("nearest", "linear", "linear_mipmap_nearest", "linear_mipmap_linear")}
+    for f, e in errors.items():  # the summary's "worst" column holds the mean error here
+        RESULTS.append((f"minification MAE: {f}", "numpy/cycles 256spp", {"worst": e * 255, "at": (0, 0), "over": 0.0, "mask": 0.0}))
+    # measured: nearest 0.24, linear 0.18, linear_mipmap_nearest 0.070, linear_mipmap_linear 0.067;
+    # isotropic MIP-mapping over-blurs at grazing angles, which is the remaining error
+    assert errors["linear_mipmap_linear"] < errors["linear_mipmap_nearest"] < errors["linear"] < errors["nearest"]
+    assert errors["linear_mipmap_linear"] < errors["nearest"] / 3
