@@ -3,11 +3,13 @@ leaving the user's own nodes, materials and modifiers in place), and the MIP / w
 All are in F3 search."""
 
 import bpy
-from bpy.props import BoolProperty, EnumProperty, IntProperty
+import numpy as np
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
 from ..pipeline.blender import materials, shading
-from ..pipeline.blender.extract import GEOMETRY_TYPES, ombrage_node
-from ..pipeline.blender.textures import show_image
+from ..pipeline.blender.extract import GEOMETRY_TYPES, mesh_from_evaluated, ombrage_node
+from ..pipeline.blender.textures import MAP_LABELS, read_map, show_image, use_mip_levels
+from ..pipeline.texture.density import texels_per_unit
 from ..pipeline.texture.preview import preview
 from ..pipeline.texture.texture import MIN_FILTERS
 from ..pipeline.texture.wrap import WRAP_MODES
@@ -95,6 +97,46 @@ class OMBRAGE_OT_texture_preview(bpy.types.Operator):
         return {"FINISHED"}
 
 
+class OMBRAGE_OT_build_mip_levels(bpy.types.Operator):
+    """Build the MIP pyramid of a texture map of the active material (the NumPy box filter) as
+    images, and read it at a level of detail set by a slider or computed from the camera distance
+    and the texel density"""
+
+    bl_idname = "ombrage.build_mip_levels"
+    bl_label = "Build MIP Levels"
+    bl_options = {"REGISTER", "UNDO"}
+
+    kind: EnumProperty(name="Map", items=[(k, k.title(), f"The {k} map") for k in MAP_LABELS], default="diffuse")
+    mode: EnumProperty(name="Level", items=[("AUTO", "Automatic", "From the view distance and the texel density"),
+                                            ("SLIDER", "Slider", "A fixed level of detail λ")], default="AUTO")
+    level: FloatProperty(name="λ", default=0.0, min=-4.0, max=16.0, description="Level of detail for the slider")
+
+    @classmethod
+    def poll(cls, context):
+        return context.object is not None and ombrage_node(context.object.active_material) is not None
+
+    def execute(self, context):
+        obj, material = context.object, context.object.active_material
+        node = ombrage_node(material)
+        texture_map = read_map(node, self.kind, {})
+        if texture_map is None:
+            self.report({"ERROR"}, f"material '{material.name}': no {self.kind} map to build levels for")
+            return {"CANCELLED"}
+        density = None
+        if self.mode == "AUTO":
+            mesh = mesh_from_evaluated(obj.evaluated_get(context.evaluated_depsgraph_get()))
+            if mesh.uvs is None:
+                self.report({"ERROR"}, f"object '{obj.name}': no UV map to measure the texel density on")
+                return {"CANCELLED"}
+            m = np.array(obj.matrix_world)
+            corners = mesh.positions[mesh.triangles] @ m[:3, :3].T + m[:3, 3]
+            density = texels_per_unit(corners, mesh.uvs, *texture_map.texture.size)
+        use_mip_levels(material, self.kind, level=self.level if self.mode == "SLIDER" else None, texels_per_unit=density)
+        levels = len(texture_map.texture.levels)
+        self.report({"INFO"}, f"'{material.name}': {levels} levels" + (f", {density:.1f} texels per unit" if density else ""))
+        return {"FINISHED"}
+
+
 def object_menu(self, context):
     self.layout.operator_menu_enum(OMBRAGE_OT_set_shading.bl_idname, "mode", text="Ombrage Shading Mode")
 
@@ -107,7 +149,7 @@ def image_menu(self, context):
     self.layout.operator(OMBRAGE_OT_texture_preview.bl_idname)
 
 
-CLASSES = (OMBRAGE_OT_convert_material, OMBRAGE_OT_set_shading, OMBRAGE_OT_texture_preview)
+CLASSES = (OMBRAGE_OT_convert_material, OMBRAGE_OT_set_shading, OMBRAGE_OT_texture_preview, OMBRAGE_OT_build_mip_levels)
 MENUS = ((bpy.types.VIEW3D_MT_object, object_menu), (bpy.types.MATERIAL_MT_context_menu, material_menu),
          (bpy.types.IMAGE_MT_image, image_menu))
 

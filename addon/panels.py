@@ -4,7 +4,8 @@ import bpy
 
 from ..pipeline.blender.extract import GEOMETRY_TYPES, LIGHT_TYPES, ombrage_node
 from ..pipeline.blender.groups import MATERIAL_INPUTS, TERM_NAMES
-from .operators import OMBRAGE_OT_convert_material
+from ..pipeline.blender.textures import MAP_LABELS
+from .operators import OMBRAGE_OT_build_mip_levels, OMBRAGE_OT_convert_material
 
 
 class _Properties:
@@ -37,6 +38,8 @@ class OMBRAGE_PT_material(_Properties, bpy.types.Panel):
         column = layout.column()
         for _, label, *_ in MATERIAL_INPUTS:
             column.prop(node.inputs[label], "default_value", text=label)
+        if any(node.inputs[label].is_linked for label in MAP_LABELS.values()):
+            layout.operator(OMBRAGE_OT_build_mip_levels.bl_idname, icon="TEXTURE")
 
 
 class OMBRAGE_PT_light(_Properties, bpy.types.Panel):

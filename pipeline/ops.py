@@ -17,7 +17,7 @@ class NumpyOps:
     add, sub, mul = staticmethod(np.add), staticmethod(np.subtract), staticmethod(np.multiply)
     maximum, minimum, cos = staticmethod(np.maximum), staticmethod(np.minimum), staticmethod(np.cos)
     floor, fmod = staticmethod(np.floor), staticmethod(np.mod)  # fmod: floored, as FLOORED_MODULO
-    atan2, sqrt = staticmethod(np.arctan2), staticmethod(np.sqrt)
+    atan2, sqrt, absolute = staticmethod(np.arctan2), staticmethod(np.sqrt), staticmethod(np.abs)
 
     @staticmethod
     def div(a, b):

@@ -287,3 +287,20 @@ def test_xatlas_operator_maps_every_loop_and_refuses_a_ninth_map(extension):
     with pytest.raises(RuntimeError, match="already has 8 UV maps"):  # headless, an ERROR report raises
         bpy.ops.ombrage.uv_project(projection="planar")
     assert len(obj.data.uv_layers) == 8
+
+
+def test_build_mip_levels_operator_switches_the_map_to_its_pyramid(extension):
+    from ombrage.pipeline.texture import Sampler, Texture
+
+    fresh()
+    bpy.ops.mesh.primitive_plane_add(size=2.0)
+    obj = bpy.context.object
+    texels = np.random.default_rng(0).random((32, 32, 3)).astype(np.float32)
+    material = S.Material(name="tex", model="ambient", ambient=np.ones(3),
+                          textures={"diffuse": S.TextureMap(Texture(texels, name="op"), Sampler())})
+    obj.data.materials.append(materials.new_material(material))
+    assert bpy.ops.ombrage.build_mip_levels(kind="diffuse", mode="AUTO") == {"FINISHED"}
+    tree = obj.active_material.node_tree
+    level = next(n for n in tree.nodes if getattr(n, "node_tree", None) is not None and n.node_tree.name == "Ombrage MIP Level")
+    assert level.inputs["Texels per Unit"].default_value == pytest.approx(16.0)  # 32 texels over 2 units
+    assert len([i for i in bpy.data.images if i.name.startswith("Ombrage · op")]) == 6  # 32, 16, 8, 4, 2, 1

@@ -15,7 +15,7 @@ pytest.importorskip("bpy")
 pytestmark = pytest.mark.bpy
 ROOT = Path(__file__).resolve().parents[1]
 
-OPERATORS = ("convert_material", "set_shading", "texture_preview", "uv_project", "xatlas_unwrap")
+OPERATORS = ("convert_material", "set_shading", "texture_preview", "build_mip_levels", "uv_project", "xatlas_unwrap")
 INSTALL = f"OPERATORS = {OPERATORS!r}\n" + textwrap.dedent("""
     import json, sys, bpy
     from pathlib import Path

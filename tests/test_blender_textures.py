@@ -140,3 +140,50 @@ def test_minification_against_a_supersampled_cycles_ground_truth():
     # isotropic MIP-mapping over-blurs at grazing angles, which is the remaining error
     assert errors["linear_mipmap_linear"] < errors["linear_mipmap_nearest"] < errors["linear"] < errors["nearest"]
     assert errors["linear_mipmap_linear"] < errors["nearest"] / 3
+
+
+def _mip_quad_scene(sampler, camera):
+    texels = np.random.default_rng(11).random((64, 64, 3)).astype(np.float32)
+    mesh = primitives.plane(2.0)
+    mesh.uvs = project("planar", mesh.positions, mesh.triangles)
+    m = np.eye(4)
+    m[:3, :3] = [[1, 0, 0], [0, 0, -1], [0, 1, 0]]  # facing −Y, the camera
+    material = S.Material(name="mip", model="ambient", ambient=np.ones(3),
+                          textures={"diffuse": S.TextureMap(Texture(texels, name="mipnoise"), sampler)})
+    return S.Scene(render=S.RenderSettings(96, 96, np.zeros(3), transparent=True), camera=camera,
+                   ambient=S.Ambient(intensity=1.0), objects=[S.Object("quad", mesh, m, materials=[material])])
+
+
+@pytest.mark.parametrize("level", [2.0, 1.5])
+def test_mip_levels_by_slider_match_a_clamped_level_of_detail(level):
+    """The MIP group at a fixed λ equals the NumPy engine with λ clamped to that value."""
+    from ombrage.pipeline.blender.textures import use_mip_levels
+    from ombrage.pipeline.raster import render
+
+    camera = S.Camera(matrix=look_at(np.array([0.0, -3.0, 0.0]), np.zeros(3), np.array([0.0, 0, 1])), fov=np.radians(40))
+    sampler = Sampler(min_filter="linear_mipmap_linear", mag_filter="linear", min_lod=level, max_lod=level)
+    model = _mip_quad_scene(sampler, camera)
+    bscene = blender_scene(model)
+    use_mip_levels(bpy.data.materials["mip"], "diffuse", level=level)
+    images = {"numpy": render(model), "cycles": engine_image(bscene, "cycles")}
+    assert_equal(f"MIP level {level} (slider)", images, pairs=(("numpy", "cycles"),))
+
+
+def test_automatic_mip_level_matches_at_normal_incidence():
+    """Auto: λ = log2(texels per unit × view distance × pixel angle), exact where the quad faces
+    the camera; compared on the central pixels, where the view is square-on."""
+    from ombrage.pipeline.blender.textures import use_mip_levels
+    from ombrage.pipeline.raster import render
+    from ombrage.pipeline.texture.density import texels_per_unit
+
+    camera = S.Camera(matrix=look_at(np.array([0.0, -9.0, 0.0]), np.zeros(3), np.array([0.0, 0, 1])), fov=np.radians(40))
+    model = _mip_quad_scene(Sampler(min_filter="linear_mipmap_linear", mag_filter="linear"), camera)
+    mesh = model.objects[0].mesh
+    density = texels_per_unit(mesh.positions[mesh.triangles], mesh.uvs, 64, 64)
+    assert density == pytest.approx(32.0)  # 64 texels over 2 units
+    bscene = blender_scene(model)
+    use_mip_levels(bpy.data.materials["mip"], "diffuse", texels_per_unit=density)
+    numpy_image, cycles_image = render(model), engine_image(bscene, "cycles")
+    centre = slice(40, 56)
+    diff = np.abs(numpy_image[centre, centre, :3] - cycles_image[centre, centre, :3])
+    assert diff.max() < 2e-3

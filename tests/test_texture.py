@@ -6,7 +6,7 @@ import pytest
 
 from ombrage.pipeline.texture import Sampler, Texture, sample
 from ombrage.pipeline.texture.mipmap import downsample, level_sizes
-from ombrage.pipeline.texture.sample import lod, mip_levels, sample_level
+from ombrage.pipeline.texture.sample import level_weight, lod, sample_level
 from ombrage.pipeline.ops import numpy_ops
 from ombrage.pipeline.texture.wrap import wrap
 
@@ -62,11 +62,13 @@ def test_level_of_detail_and_level_selection():
     dy = np.array([[0.0, 1 / 64], [0.0, 0.5 / 64], [0.0, 0.0]])
     assert np.allclose(lod(tex, dx, dy), [1.0, -1.0, 3.0])
     lam = np.array([0.5, 0.6, 1.0, 1.25, 2.9, 9.0])
-    d, _, _ = mip_levels(lam, 4, "nearest_mipmap_nearest")  # ⌈λ + ½⌉ − 1, 0 for λ ≤ ½, at most 3
-    assert d.tolist() == [0, 1, 1, 1, 3, 3]
-    d1, d2, f = mip_levels(lam, 4, "linear_mipmap_linear")
-    assert d1.tolist() == [0, 0, 1, 1, 2, 3] and d2.tolist() == [1, 1, 2, 2, 3, 3]
-    assert np.allclose(f, [0.5, 0.6, 0.0, 0.25, 0.9, 0.0])
+    weights = lambda f: np.array([level_weight(numpy_ops, lam, k, 4, f) for k in range(4)]).T  # noqa: E731
+    # ⌈λ + ½⌉ − 1, 0 for λ ≤ ½, at most 3
+    assert weights("nearest_mipmap_nearest").argmax(1).tolist() == [0, 1, 1, 1, 3, 3]
+    assert np.array_equal(weights("nearest_mipmap_nearest").sum(1), np.ones(6))
+    assert np.allclose(weights("linear_mipmap_linear"), [[0.5, 0.5, 0, 0], [0.4, 0.6, 0, 0], [0, 1, 0, 0],
+                                                         [0, 0.75, 0.25, 0], [0, 0, 0.1, 0.9], [0, 0, 0, 1]])
+    assert np.array_equal(np.broadcast_to(weights("linear"), (6, 4)), np.tile([1.0, 0, 0, 0], (6, 1)))
 
 
 def test_sample_switches_between_magnification_and_minification():

@@ -16,11 +16,11 @@ from ..ops import numpy_ops
 
 MATH = {"add": "ADD", "sub": "SUBTRACT", "mul": "MULTIPLY", "div": "DIVIDE", "maximum": "MAXIMUM",
         "minimum": "MINIMUM", "power": "POWER", "greater": "GREATER_THAN", "cos": "COSINE",
-        "floor": "FLOOR", "fmod": "FLOORED_MODULO", "atan2": "ARCTAN2", "sqrt": "SQRT"}
+        "floor": "FLOOR", "fmod": "FLOORED_MODULO", "atan2": "ARCTAN2", "sqrt": "SQRT", "absolute": "ABSOLUTE"}
 VECTOR_MATH = {"vadd": "ADD", "vsub": "SUBTRACT", "vmul": "MULTIPLY"}
 GROUP_NODE = {"ShaderNodeTree": "ShaderNodeGroup", "GeometryNodeTree": "GeometryNodeGroup"}
 # Trees built by an older definition are rebuilt: the stamp is a hash of the code that emits them.
-_SOURCES = ("models.py", "ops.py", "texture/wrap.py", "texture/maps.py", "blender/nodeops.py", "blender/groups.py", "blender/textures.py")
+_SOURCES = ("models.py", "ops.py", "texture/wrap.py", "texture/maps.py", "texture/sample.py", "blender/nodeops.py", "blender/groups.py", "blender/textures.py")
 VERSION = hashlib.sha1(b"".join((Path(__file__).parents[1] / s).read_bytes() for s in _SOURCES)).hexdigest()[:12]
 COLUMN, ROW = 180, 160
 
@@ -143,6 +143,7 @@ class NodeOps:
     def fmod(self, a, b): return self._math("fmod", a, b)
     def atan2(self, a, b): return self._math("atan2", a, b)
     def sqrt(self, a): return self._math("sqrt", a)
+    def absolute(self, a): return self._math("absolute", a)
 
     # vectors (Vector Math node)
     def _vector(self, name, a, b):

@@ -60,8 +60,13 @@ def scene_values(bscene, lights):
     camera = camera_from_object(bscene.camera)
     values = {f"light:{light.name}": light_values(light) for light in lights}
     values["world"] = {"I_a": ambient_from_world(bscene.world).I_a}
-    values["camera"] = {"eye": camera.position, "backward": camera.matrix[:3, 2],
-                        "orthographic": float(camera.projection == "orthographic")}
+    r = bscene.render
+    larger = max(r.resolution_x, r.resolution_y) * r.resolution_percentage / 100
+    ortho = camera.projection == "orthographic"
+    values["camera"] = {"eye": camera.position, "backward": camera.matrix[:3, 2], "orthographic": float(ortho),
+                        # a pixel's size: view distance × pixel_angle + pixel_size (for MIP levels)
+                        "pixel_angle": 0.0 if ortho else 2 * np.tan(camera.fov / 2) / larger,
+                        "pixel_size": camera.ortho_scale / larger if ortho else 0.0}
     return values
 
 
@@ -70,14 +75,13 @@ def _set(owner, attribute, value):
         setattr(owner, attribute, value)
 
 
-def _sync_materials(lights, values):
+def _sync_materials(lights):
     groups = bpy.data.node_groups
     for material in bpy.data.materials:
         node = ombrage_node(material)
         if node is None:
             continue
         _set(node, "node_tree", material_group(groups, *material_variant(node), lights))
-        write_params(node.node_tree, values)
         see_through = material_values(node)["alpha"] < 1.0 or node.inputs["Alpha Map"].is_linked
         _set(material, "surface_render_method", "BLENDED" if see_through else "DITHERED")
 
@@ -156,7 +160,10 @@ def sync(bscene):
         lights = [light_from_object(o) for o in objects]
         values = scene_values(bscene, lights)
         structure = scene_lights(bscene)
-        _sync_materials(structure, values)
+        _sync_materials(structure)
+        for tree in bpy.data.node_groups:  # every Ombrage group that reads the scene
+            if "ombrage_version" in tree:
+                write_params(tree, values)
         _sync_shading(bscene, structure, values)
         _sync_halos(bscene, lights)
     finally:

@@ -17,9 +17,10 @@ import numpy as np
 
 from ..scene import TextureMap
 from ..texture import Sampler, Texture
+from ..texture.sample import level_weight
 from ..texture.wrap import taps
 from .groups import ENVIRONMENT_INPUT, MAP_INPUTS, reflection_uv_group
-from .nodeops import NodeOps, get_or_create
+from .nodeops import NodeOps, get_or_create, is_socket
 
 IMAGE_PREFIX = "Ombrage · "
 MAP_LABELS = {**{kind: label for kind, (label, _) in MAP_INPUTS.items()}, "environment": ENVIRONMENT_INPUT}
@@ -87,23 +88,30 @@ def read_map(node, kind, cache):
     return TextureMap(cache[image.name], Sampler(**json.loads(source["ombrage_sampler"])))
 
 
-def texture_group(node_groups, image, sampler):
-    """Shader group "Ombrage Texture · <image> · <sampler>": UV in, the texel colour out."""
+def _lookup(o, image, u, v, linear, sampler):
+    """One level's NEAREST or LINEAR lookup: its texels (wrapped by `wrap.taps`) read at their
+    centres by Closest Image Texture nodes, blended by the bilinear weights."""
     w, h = image.size
-    linear = sampler.mag_filter == "linear"
+    color = (0.0, 0.0, 0.0)
+    for j, b in taps(o, v, h, linear, sampler.wrap_t):
+        for i, a in taps(o, u, w, linear, sampler.wrap_s):
+            centre = o.node("ShaderNodeCombineXYZ", [(0, o.div(o.add(i, 0.5), float(w))),
+                                                     (1, o.div(o.add(j, 0.5), float(h)))]).outputs[0]
+            texel = o.node("ShaderNodeTexImage", [(0, centre)], image=image, interpolation="Closest",
+                           extension="EXTEND").outputs["Color"]
+            color = o.vadd(color, o.scale(texel, o.mul(a, b)) if linear else texel)
+    return color
+
+
+def texture_group(node_groups, image, sampler):
+    """Shader group "Ombrage Texture · <image> · <sampler>": UV in, the texel colour out (level 0)."""
+    w, h = image.size
 
     def build(tree):
         o = NodeOps(tree, node_groups, None)
         uv = o.node("NodeGroupInput", column=0).outputs[0]
         split = o.node("ShaderNodeSeparateXYZ", [(0, uv)]).outputs
-        color = (0.0, 0.0, 0.0)
-        for j, b in taps(o, split[1], h, linear, sampler.wrap_t):
-            for i, a in taps(o, split[0], w, linear, sampler.wrap_s):
-                centre = o.node("ShaderNodeCombineXYZ", [(0, o.div(o.add(i, 0.5), float(w))),
-                                                         (1, o.div(o.add(j, 0.5), float(h)))]).outputs[0]
-                texel = o.node("ShaderNodeTexImage", [(0, centre)], image=image, interpolation="Closest",
-                               extension="EXTEND").outputs["Color"]
-                color = o.vadd(color, o.scale(texel, o.mul(a, b)) if linear else texel)
+        color = _lookup(o, image, split[0], split[1], sampler.mag_filter == "linear", sampler)
         o.node("NodeGroupOutput", [(0, color)]).is_active_output = True
 
     sockets = [("UV", "INPUT", "NodeSocketVector", {}), ("Color", "OUTPUT", "NodeSocketColor", {})]
@@ -127,3 +135,87 @@ def show_image(name, rgba, context=None):
         if area.type == "IMAGE_EDITOR":
             area.spaces.active.image = image
     return image
+
+
+def level_images(texture):
+    """The texture's MIP levels (the NumPy pyramid, `mipmap.pyramid`) as packed Blender images."""
+    return [blender_image(texture)] + [blender_image(Texture(level, name=f"{texture.name} · L{k}"))
+                                       for k, level in enumerate(texture.levels[1:], 1)]
+
+
+def mip_texture_group(node_groups, images, sampler):
+    """Shader group "Ombrage MIP Texture · …": UV and the level of detail λ in, OpenGL's lookup out —
+    the mag filter on level 0 for λ ≤ 0, else the min filter over the levels `level_weight` picks."""
+    n = len(images)
+
+    def build(tree):
+        o = NodeOps(tree, node_groups, None)
+        given = o.node("NodeGroupInput", column=0).outputs
+        split = o.node("ShaderNodeSeparateXYZ", [(0, given["UV"])]).outputs
+        lam = given["Level"]
+        minified = o.greater(lam, 0.0)
+        color = o.scale(_lookup(o, images[0], split[0], split[1], sampler.mag_filter == "linear", sampler),
+                        o.sub(1.0, minified))
+        linear = sampler.min_filter.startswith("linear")
+        for k, image in enumerate(images):
+            weight = level_weight(o, lam, k, n, sampler.min_filter)
+            if not is_socket(weight) and weight == 0.0:
+                continue
+            color = o.vadd(color, o.scale(_lookup(o, image, split[0], split[1], linear, sampler), o.mul(weight, minified)))
+        o.node("NodeGroupOutput", [(0, color)]).is_active_output = True
+
+    code = f"{sampler_code(sampler)}/{sampler.min_filter}"
+    name = f"Ombrage MIP Texture · {images[0].name[len(IMAGE_PREFIX):]} · {code}"
+    sockets = [("UV", "INPUT", "NodeSocketVector", {}), ("Level", "INPUT", "NodeSocketFloat", {}),
+               ("Color", "OUTPUT", "NodeSocketColor", {})]
+    tree = get_or_create(node_groups, name, "ShaderNodeTree", repr(([i.name for i in images], code)), sockets, build)
+    tree["ombrage_image"], tree["ombrage_sampler"] = images[0].name, code
+    return tree
+
+
+def auto_level_group(node_groups):
+    """Shader group "Ombrage MIP Level": λ = log2(texels per unit × the size of a pixel at the
+    shading point) + bias, the pixel's size being view distance × pixel angle (perspective) or the
+    pixel's width (orthographic), from the camera the sync writes. This ignores the surface's
+    tilt, which the NumPy engine's derivatives include."""
+
+    def build(tree):
+        o = NodeOps(tree, node_groups, None)
+        given = o.node("NodeGroupInput", column=0).outputs
+        distance = o.node("ShaderNodeCameraData", column=0).outputs["View Distance"]
+        size = o.add(o.mul(distance, o.param("camera", "pixel_angle", 0.0)), o.param("camera", "pixel_size", 0.0))
+        rho = o.mul(given["Texels per Unit"], size)
+        lam = o.node("ShaderNodeMath", [(0, rho), (1, 2.0)], operation="LOGARITHM").outputs[0]
+        o.node("NodeGroupOutput", [(0, o.add(lam, given["Bias"]))]).is_active_output = True
+
+    sockets = [("Texels per Unit", "INPUT", "NodeSocketFloat", {}), ("Bias", "INPUT", "NodeSocketFloat", {}),
+               ("Level", "OUTPUT", "NodeSocketFloat", {})]
+    return get_or_create(node_groups, "Ombrage MIP Level", "ShaderNodeTree", "", sockets, build)
+
+
+def use_mip_levels(material, kind, level=None, texels_per_unit=None):
+    """Switch a material's `kind` map to its MIP levels, at a fixed λ (`level`, a slider) or
+    automatically (`texels_per_unit` of the object's UV map); returns the level node."""
+    node = next(n for n in material.node_tree.nodes if n.bl_idname == "ShaderNodeGroup" and n.node_tree is not None
+                and "ombrage_model" in n.node_tree)
+    source = node.inputs[MAP_LABELS[kind]].links[0].from_node
+    texture_map = read_map(node, kind, {})
+    tree = material.node_tree
+    uv_link = source.inputs["UV"].links[0].from_socket
+    targets = [link.to_socket for link in source.outputs["Color"].links]
+    source.node_tree = mip_texture_group(bpy.data.node_groups, level_images(texture_map.texture), texture_map.sampler)
+    tree.links.new(uv_link, source.inputs["UV"])  # a new group drops the node's links: restore them
+    for socket in targets:
+        tree.links.new(source.outputs["Color"], socket)
+    if level is not None:
+        level_node = tree.nodes.new("ShaderNodeValue")
+        level_node.label = "MIP Level"
+        level_node.outputs[0].default_value = level
+    else:
+        level_node = tree.nodes.new("ShaderNodeGroup")
+        level_node.node_tree = auto_level_group(bpy.data.node_groups)
+        level_node.inputs["Texels per Unit"].default_value = texels_per_unit
+        level_node.inputs["Bias"].default_value = texture_map.sampler.lod_bias
+    level_node.location = (source.location.x - 200, source.location.y - 160)
+    tree.links.new(level_node.outputs[0], source.inputs["Level"])
+    return level_node

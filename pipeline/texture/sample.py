@@ -4,7 +4,8 @@
 texture coordinates' derivatives in texels; λ ≤ 0 magnifies (mag_filter on level 0), λ > 0
 minifies. NEAREST: texel ⌊u·w⌋; LINEAR: texels ⌊u·w − ½⌋ and the next, weighted by the fraction;
 *_MIPMAP_NEAREST: level ⌈λ + ½⌉ − 1 (0 for λ ≤ ½); *_MIPMAP_LINEAR: levels ⌊λ⌋ and ⌊λ⌋ + 1
-blended by frac(λ); levels clamp to the smallest. Wrap modes act on the integer texel indices.
+blended by frac(λ) (`level_weight`); levels clamp to the smallest. Wrap modes act on the
+integer texel indices.
 """
 
 import numpy as np
@@ -39,27 +40,26 @@ def level_of_detail(texture, sampler, duv_dx, duv_dy):
     return np.clip(lod(texture, duv_dx, duv_dy) + sampler.lod_bias, sampler.min_lod, sampler.max_lod)
 
 
-def mip_levels(lam, n_levels, min_filter):
-    """(d1, d2, f): the level(s) a minified lookup reads and the weight of d2 (§8.14.3)."""
-    q = n_levels - 1
+def level_weight(o, lam, k, n_levels, min_filter):
+    """How much level k contributes to a minified lookup at λ (§8.14.3), in ops form so the NumPy
+    sampler and the Blender MIP group weigh levels alike: without mipmaps level 0 only;
+    *_MIPMAP_NEAREST level d = ⌈λ + ½⌉ − 1 (0 for λ ≤ ½), clamped to the pyramid; *_MIPMAP_LINEAR
+    the tent max(0, 1 − |λ′ − k|) with λ′ = λ clamped to the pyramid: levels ⌊λ⌋ and ⌊λ⌋ + 1,
+    blended by frac(λ)."""
+    q = float(n_levels - 1)
     if "_mipmap_" not in min_filter:
-        zero = np.zeros(len(lam), np.int64)
-        return zero, zero, np.zeros(len(lam))
+        return 1.0 if k == 0 else 0.0
     if min_filter.endswith("_nearest"):
-        d = np.where(lam <= 0.5, 0, np.ceil(lam + 0.5) - 1)
-        d = np.clip(d, 0, q).astype(np.int64)
-        return d, d, np.zeros(len(lam))
-    d1 = np.clip(np.floor(lam), 0, q).astype(np.int64)
-    d2 = np.minimum(d1 + 1, q)
-    return d1, d2, np.where(lam >= q, 0.0, lam - np.floor(lam))
+        d = o.minimum(o.maximum(o.sub(0.0, o.floor(o.sub(-0.5, lam))), 1.0), q + 1.0)  # ⌈λ + ½⌉, in [1, q + 1]
+        return o.sub(1.0, o.minimum(o.absolute(o.sub(o.sub(d, 1.0), float(k))), 1.0))
+    return o.maximum(o.sub(1.0, o.absolute(o.sub(o.minimum(o.maximum(lam, 0.0), q), float(k)))), 0.0)
 
 
-def _per_level(levels, d, uv, linear, sampler, channels):
-    out = np.empty((len(uv), channels), np.float32)
-    for k in np.unique(d):
-        at = d == k
-        out[at] = sample_level(levels[k], uv[at], linear, sampler)
-    return out
+def _weights(lam, n_levels, min_filter):
+    """{level: weight (n,)} of the levels a minified lookup reads."""
+    weights = {k: np.broadcast_to(level_weight(numpy_ops, lam, k, n_levels, min_filter), lam.shape)
+               for k in range(n_levels)}
+    return {k: w for k, w in weights.items() if np.any(w > 0)}
 
 
 def sample(texture, sampler, uv, duv_dx, duv_dy):
@@ -68,19 +68,15 @@ def sample(texture, sampler, uv, duv_dx, duv_dy):
     uv = np.asarray(uv, float)
     levels, channels = texture.levels, texture.pixels.shape[2]
     lam = level_of_detail(texture, sampler, duv_dx, duv_dy)
-    out = np.empty((len(uv), channels), np.float32)
+    out = np.zeros((len(uv), channels), np.float32)
     mag = lam <= 0
     out[mag] = sample_level(levels[0], uv[mag], sampler.mag_filter == "linear", sampler)
-    minified = ~mag
-    if minified.any():
-        d1, d2, f = mip_levels(lam[minified], len(levels), sampler.min_filter)
-        linear = sampler.min_filter.startswith("linear")
-        uv_min = uv[minified]
-        first = _per_level(levels, d1, uv_min, linear, sampler, channels)
-        if sampler.min_filter.endswith("_mipmap_linear"):
-            second = _per_level(levels, d2, uv_min, linear, sampler, channels)
-            first = (1 - f)[:, None] * first + f[:, None] * second
-        out[minified] = first
+    minified = np.flatnonzero(~mag)
+    linear = sampler.min_filter.startswith("linear")
+    for k, w in _weights(lam[minified], len(levels), sampler.min_filter).items():
+        reads = w > 0
+        at = minified[reads]
+        out[at] += w[reads, None] * sample_level(levels[k], uv[at], linear, sampler)
     return out
 
 
@@ -94,8 +90,9 @@ def level_view(texture, sampler, duv_dx, duv_dy):
     """The level each lookup reads, as colours (n, 3): LEVEL_COLORS[d], blended between the two
     levels of *_MIPMAP_LINEAR by frac(λ); level 0 where the texture is magnified."""
     lam = level_of_detail(texture, sampler, duv_dx, duv_dy)
-    d1, d2, f = mip_levels(np.maximum(lam, 0.0), len(texture.levels), sampler.min_filter)
-    mag = lam <= 0
-    d1, d2, f = np.where(mag, 0, d1), np.where(mag, 0, d2), np.where(mag, 0.0, f)
-    colors = LEVEL_COLORS[np.minimum(d1, len(LEVEL_COLORS) - 1)] * (1 - f)[:, None]
-    return colors + LEVEL_COLORS[np.minimum(d2, len(LEVEL_COLORS) - 1)] * f[:, None]
+    colors = np.zeros((len(lam), 3), np.float32)
+    colors[lam <= 0] = LEVEL_COLORS[0]
+    minified = np.flatnonzero(lam > 0)
+    for k, w in _weights(lam[minified], len(texture.levels), sampler.min_filter).items():
+        colors[minified] += w[:, None] * LEVEL_COLORS[min(k, len(LEVEL_COLORS) - 1)]
+    return colors
