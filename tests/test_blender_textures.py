@@ -44,7 +44,8 @@ def test_magnification_and_wrap_modes_match():
     assert_equal("texture wrap × filter (magnified)", images)
 
 
-def test_lit_diffuse_and_specular_maps_match():
+@pytest.mark.parametrize("mode", ["phong", "flat", "gouraud"])
+def test_lit_diffuse_and_specular_maps_match(mode):
     uvgrid = Texture(np.random.default_rng(2).random((16, 32, 3)).astype(np.float32), name="grid")
     shine = Texture(np.linspace(0, 1, 16 * 32).reshape(16, 32, 1).repeat(3, 2).astype(np.float32), name="shine")
     mesh = primitives.uv_sphere(32, 16, radius=1.2)
@@ -58,10 +59,10 @@ def test_lit_diffuse_and_specular_maps_match():
                     camera=S.Camera(matrix=look_at(np.array([0.0, -4.0, 0.5]), np.zeros(3), np.array([0.0, 0, 1])),
                                     fov=np.radians(50)),
                     ambient=S.Ambient(intensity=0.3), lights=[light],
-                    objects=[S.Object("globe", mesh, materials=[material])])
+                    objects=[S.Object("globe", mesh, materials=[material], shading=mode)])
     bscene = blender_scene(model)
     images = {e: engine_image(bscene, e) for e in ("numpy", "cycles", "eevee")}
-    assert_equal("diffuse + specular maps (magnified)", images)
+    assert_equal(f"diffuse + specular maps, {mode}", images)
 
 
 def test_alpha_map_matches():

@@ -6,7 +6,8 @@
   Transparent BSDF by t, so Cycles and EEVEE show the course's model and nothing else.
 - "Ombrage <Kind> Light · …" (shader and geometry): one light's contribution.
 - "Ombrage Shading · <object>" (geometry nodes modifier): the same model per face (flat) or per
-  face corner (Gouraud), stored in the colour attribute SHADE_ATTRIBUTE.
+  face corner (Gouraud), stored in the colour attributes SHADE_PARTS (one per group of terms a
+  texture map multiplies).
 Scene values (lights, I_a, camera) are parameter nodes the sync writes (`pipeline.blender.sync`).
 The builders take `bpy.data.node_groups`; they import no `bpy` themselves.
 """
@@ -18,8 +19,11 @@ from ..models import MODEL_TERMS, Terms
 from ..texture.maps import coverage, equirect
 from .nodeops import COLUMN, NodeOps, get_or_create
 
-SHADE_ATTRIBUTE = "ombrage_shade"  # the flat / Gouraud colour
-SHADED_FLAG = "ombrage_shaded"  # 1 where that colour exists: a missing attribute reads 0 in both engines
+# The flat / Gouraud colour, stored in parts that texture maps multiply apart (lighting is linear
+# in p_a, p_d, p_s and e): (attribute, its terms, the map that multiplies it).
+SHADE_PARTS = (("ombrage_shade_ad", ("ambient", "diffuse"), "Diffuse Map"),
+               ("ombrage_shade_s", ("specular",), "Specular Map"), ("ombrage_shade_e", ("emission",), "Emission Map"))
+SHADED_FLAG = "ombrage_shaded"  # 1 where those colours exist: a missing attribute reads 0 in both engines
 SHADING_MODIFIER = "Ombrage Shading"
 MODEL_LABELS = {"ambient": "Ambient", "diffuse": "Diffuse", "ambient_diffuse": "Ambient + Diffuse",
                 "phong": "Phong", "blinn_phong": "Blinn-Phong"}
@@ -136,9 +140,11 @@ def material_group(node_groups, model, terms, law, lights):
         I = models.illumination(o, terms, law, material, o.param("world", "I_a", (0.0, 0.0, 0.0)),
                                 [ParamLight(o, n, k) for n, k in lights],
                                 geometry["Position"], geometry["Normal"], geometry["Incoming"])
-        # Flat and Gouraud objects carry their colour in an attribute, and the flag says so.
-        stored = o.node("ShaderNodeAttribute", column=0, attribute_name=SHADE_ATTRIBUTE,
-                        attribute_type="GEOMETRY").outputs["Vector"]
+        # Flat and Gouraud objects carry their colour in attributes, and the flag says so.
+        stored = (0.0, 0.0, 0.0)
+        for attribute, _, label in SHADE_PARTS:
+            part = o.node("ShaderNodeAttribute", column=0, attribute_name=attribute, attribute_type="GEOMETRY")
+            stored = o.vadd(stored, o.vmul(part.outputs["Vector"], given[label]))
         flag = o.node("ShaderNodeAttribute", column=0, attribute_name=SHADED_FLAG,
                       attribute_type="GEOMETRY").outputs["Fac"]
         color = o.vadd(o.scale(I, o.sub(1.0, flag)), o.scale(stored, flag))
@@ -199,12 +205,16 @@ def shading_group(node_groups, object_name, mode, slots, lights):
                 continue
             model, terms, law = variant
             material = Params(o, f"slot:{slot}", MATERIAL_DEFAULTS)
-            I = models.illumination(o, terms, law, material, I_a,
-                                    [ParamLight(o, n, k) for n, k in _lit(terms, lights)], P, N, V)
             selected = o.node("ShaderNodeMath", [(0, index), (1, slot), (2, 0.5)], operation="COMPARE").outputs[0]
-            geometry = o.node("GeometryNodeStoreNamedAttribute", [("Geometry", geometry), ("Name", SHADE_ATTRIBUTE),
-                                                                  ("Value", I), ("Selection", selected)],
-                              data_type="FLOAT_COLOR", domain="FACE" if mode == "flat" else "CORNER").outputs[0]
+            for attribute, names, _ in SHADE_PARTS:
+                part = Terms(**{t: getattr(terms, t) and t in names for t in TERM_NAMES})
+                if part == Terms(False, False, False, False):
+                    continue
+                I = models.illumination(o, part, law, material, I_a,
+                                        [ParamLight(o, n, k) for n, k in _lit(part, lights)], P, N, V)
+                geometry = o.node("GeometryNodeStoreNamedAttribute", [("Geometry", geometry), ("Name", attribute),
+                                                                      ("Value", I), ("Selection", selected)],
+                                  data_type="FLOAT_COLOR", domain="FACE" if mode == "flat" else "CORNER").outputs[0]
         o.node("NodeGroupOutput", [(0, geometry)]).is_active_output = True
 
     key = repr((mode, [None if v is None else (v[0], terms_code(v[1]), v[2]) for v in slots], lights))
