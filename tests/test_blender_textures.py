@@ -188,3 +188,23 @@ def test_automatic_mip_level_matches_at_normal_incidence():
     centre = slice(40, 56)
     diff = np.abs(numpy_image[centre, centre, :3] - cycles_image[centre, centre, :3])
     assert diff.max() < 2e-3
+
+
+@pytest.mark.parametrize("blend", ["multiply", "add"])
+def test_light_maps_match(blend):
+    baked = Texture(np.random.default_rng(4).random((8, 8, 3)).astype(np.float32) * 0.5, name=f"baked {blend}")
+    quad = primitives.plane(2.0)
+    quad.uvs = project("planar", quad.positions, quad.triangles)
+    m = np.eye(4)
+    m[:3, :3] = [[1, 0, 0], [0, 0, -1], [0, 1, 0]]
+    material = S.Material(name=f"baked {blend}", model="ambient_diffuse", ambient=np.full(3, 0.3),
+                          diffuse=np.full(3, 0.7),
+                          textures={"light": S.TextureMap(baked, Sampler(mag_filter="linear", min_filter="linear"),
+                                                          blend=blend)})
+    light = S.Light(name="key", type="point", position=np.array([1.0, -3.0, 1.0]))
+    model = S.Scene(render=S.RenderSettings(96, 96, np.zeros(3), transparent=True), camera=_camera(96, 96),
+                    ambient=S.Ambient(intensity=0.4), lights=[light],
+                    objects=[S.Object("quad", quad, m, materials=[material])])
+    bscene = blender_scene(model)
+    images = {e: engine_image(bscene, e) for e in ("numpy", "cycles", "eevee")}
+    assert_equal(f"light map ({blend})", images)

@@ -101,6 +101,7 @@ class ParamLight(Params):
 MAP_INPUTS = {"diffuse": ("Diffuse Map", ("ambient", "diffuse")), "specular": ("Specular Map", ("specular",)),
               "emission": ("Emission Map", ("emission",)), "alpha": ("Alpha Map", ("alpha",))}
 ENVIRONMENT_INPUT = "Environment Map"
+LIGHT_MAP_INPUTS = {"multiply": "Light Map ×", "add": "Light Map +"}  # the baked light, by its blend
 MATERIAL_SOCKETS = [
     (label, "INPUT", kind, {"default_value": (d,) * 3 + (1.0,), "description": tip} if kind == "NodeSocketColor"
      else {"default_value": d, "min_value": lo, "max_value": hi, "description": tip})
@@ -110,6 +111,9 @@ MATERIAL_SOCKETS = [
     for label, fields in MAP_INPUTS.values()] + [
     (ENVIRONMENT_INPUT, "INPUT", "NodeSocketColor", {"default_value": (0.0, 0.0, 0.0, 1.0), "hide_value": True,
                                                       "description": "E(R): adds p_s·E, the environment in the mirror direction (§9.3)"}),
+    *[(label, "INPUT", "NodeSocketColor", {"default_value": (float(blend == "multiply"),) * 3 + (1.0,), "hide_value": True,
+                                           "description": f"A light map {blend + 'ing' if blend == 'add' else 'multiplying'} the result (§9.2)"})
+      for blend, label in LIGHT_MAP_INPUTS.items()],
     ("Shader", "OUTPUT", "NodeSocketShader", {})]
 MATERIAL_DEFAULTS = {field: (d,) * 3 if kind == "NodeSocketColor" else d for field, _, kind, d, *_ in MATERIAL_INPUTS}
 
@@ -150,6 +154,7 @@ def material_group(node_groups, model, terms, law, lights):
         color = o.vadd(o.scale(I, o.sub(1.0, flag)), o.scale(stored, flag))
         if terms.specular:  # §9.3 environment reflection, per pixel in every shading mode
             color = o.vadd(color, o.vmul(material.specular, given[ENVIRONMENT_INPUT]))
+        color = o.vadd(o.vmul(color, given[LIGHT_MAP_INPUTS["multiply"]]), given[LIGHT_MAP_INPUTS["add"]])
         emission = o.node("ShaderNodeEmission", [("Color", color), ("Strength", 1.0)])
         transparent = o.node("ShaderNodeBsdfTransparent", column=int(emission.location.x // COLUMN))
         mix = o.node("ShaderNodeMixShader", [(0, material.alpha), (1, transparent.outputs[0]),

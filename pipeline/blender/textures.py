@@ -19,11 +19,16 @@ from ..scene import TextureMap
 from ..texture import Sampler, Texture
 from ..texture.sample import level_weight
 from ..texture.wrap import taps
-from .groups import ENVIRONMENT_INPUT, MAP_INPUTS, reflection_uv_group
+from .groups import ENVIRONMENT_INPUT, LIGHT_MAP_INPUTS, MAP_INPUTS, reflection_uv_group
 from .nodeops import NodeOps, get_or_create, is_socket
 
 IMAGE_PREFIX = "Ombrage · "
-MAP_LABELS = {**{kind: label for kind, (label, _) in MAP_INPUTS.items()}, "environment": ENVIRONMENT_INPUT}
+MAP_LABELS = {**{kind: label for kind, (label, _) in MAP_INPUTS.items()}, "environment": ENVIRONMENT_INPUT,
+              "light": LIGHT_MAP_INPUTS["multiply"]}
+
+
+def _label(kind, texture_map):
+    return LIGHT_MAP_INPUTS[texture_map.blend] if kind == "light" else MAP_LABELS[kind]
 
 
 def blender_image(texture):
@@ -67,14 +72,16 @@ def attach_map(material, node, kind, texture_map):
         uv.uv_map = "UVMap"
     uv.location = (group.location.x - 200, group.location.y)
     tree.links.new(uv.outputs["UV"], group.inputs["UV"])
-    tree.links.new(group.outputs["Color"], node.inputs[MAP_LABELS[kind]])
+    tree.links.new(group.outputs["Color"], node.inputs[_label(kind, texture_map)])
 
 
 def read_map(node, kind, cache):
     """The TextureMap linked into an Ombrage node's input for `kind`, or None."""
-    socket = node.inputs[MAP_LABELS[kind]]
-    if not socket.is_linked:
+    labels = LIGHT_MAP_INPUTS if kind == "light" else {None: MAP_LABELS[kind]}
+    linked = [(blend, node.inputs[label]) for blend, label in labels.items() if node.inputs[label].is_linked]
+    if not linked:
         return None
+    blend, socket = linked[0]
     source = socket.links[0].from_node
     tree = getattr(source, "node_tree", None)
     if tree is None or "ombrage_image" not in tree:
@@ -85,7 +92,7 @@ def read_map(node, kind, cache):
         pixels = np.empty(w * h * 4, np.float32)
         image.pixels.foreach_get(pixels)
         cache[image.name] = Texture(pixels.reshape(h, w, 4), name=image.get("ombrage_texture", image.name))
-    return TextureMap(cache[image.name], Sampler(**json.loads(source["ombrage_sampler"])))
+    return TextureMap(cache[image.name], Sampler(**json.loads(source["ombrage_sampler"])), blend=blend or "multiply")
 
 
 def _lookup(o, image, u, v, linear, sampler):
@@ -198,7 +205,8 @@ def use_mip_levels(material, kind, level=None, texels_per_unit=None):
     automatically (`texels_per_unit` of the object's UV map); returns the level node."""
     node = next(n for n in material.node_tree.nodes if n.bl_idname == "ShaderNodeGroup" and n.node_tree is not None
                 and "ombrage_model" in n.node_tree)
-    source = node.inputs[MAP_LABELS[kind]].links[0].from_node
+    labels = LIGHT_MAP_INPUTS.values() if kind == "light" else [MAP_LABELS[kind]]
+    source = next(node.inputs[label] for label in labels if node.inputs[label].is_linked).links[0].from_node
     texture_map = read_map(node, kind, {})
     tree = material.node_tree
     uv_link = source.inputs["UV"].links[0].from_socket
