@@ -81,10 +81,11 @@ class TextureMap:
     blend: str = "multiply"  # a light map multiplies the lit colour or is added to it ("add")
 
 
-# Maps multiply their coefficient: diffuse p_d (and p_a), specular p_s, emission e, alpha t (by
-# the mean of its RGB); a light map multiplies or adds to the result; an environment map
-# (equirectangular) adds p_s·E(R), the environment seen in the mirror direction R of V.
-TEXTURE_KINDS = ("diffuse", "specular", "emission", "alpha", "light", "environment")
+# Maps multiply their coefficient: diffuse p_d (and p_a), specular p_s, emission e, alpha t and
+# gloss n (these two by the mean of its RGB; gloss in Phong shading only); a light map multiplies
+# or adds to the result; an environment map (equirectangular) adds p_s·E(R), the environment seen
+# in the mirror direction R of V.
+TEXTURE_KINDS = ("diffuse", "specular", "emission", "alpha", "gloss", "light", "environment")
 LIGHT_MAP_BLENDS = ("multiply", "add")
 
 

@@ -213,3 +213,17 @@ def test_environment_reflection_reads_the_mirror_direction():
     tilt[:3, :3] = [[1, 0, 0], [0, c, -c], [0, c, c]]  # normal (0, −sin, cos): R = 2(N·V)N − V = (0, −1, 0)
     image = render(make_scene([_quad(mirror, tilt)], width=8, height=8, camera=_ortho_camera(), ambient=0.0))
     assert np.allclose(image[4, 4, :3], [0.5, 0.0, 0.0])
+
+
+def test_gloss_map_scales_the_shininess_per_pixel():
+    """Orthographic view straight down (V = +Z), sun from 60° off the normal: N·H = cos 30°, so
+    I = p_s·I_l·cos(30°)^(n·g) with g the gloss texel's mean (¼ on the left, 1 on the right)."""
+    gloss = np.array([[[0.25] * 3, [1.0] * 3]], np.float32)
+    material = S.Material(model="phong", specular_law="blinn_phong", ambient=np.zeros(3), diffuse=np.zeros(3),
+                          specular=np.ones(3), shininess=40.0,
+                          textures={"gloss": S.TextureMap(Texture(gloss), Sampler(mag_filter="nearest", min_filter="nearest"))})
+    sun = S.Light(type="sun", direction=-np.array([np.sin(np.radians(60)), 0.0, np.cos(np.radians(60))]))
+    image = render(make_scene([_quad(material)], [sun], width=16, height=8, camera=_ortho_camera(), ambient=0.0))
+    half = np.cos(np.radians(30))
+    assert np.allclose(image[4, 2, :3], half ** (40 * 0.25), atol=1e-6)
+    assert np.allclose(image[4, 13, :3], half ** 40, atol=1e-6)

@@ -99,7 +99,8 @@ class ParamLight(Params):
 
 # Texture maps (§9.2) plug into these: each multiplies its coefficients, white when nothing is linked.
 MAP_INPUTS = {"diffuse": ("Diffuse Map", ("ambient", "diffuse")), "specular": ("Specular Map", ("specular",)),
-              "emission": ("Emission Map", ("emission",)), "alpha": ("Alpha Map", ("alpha",))}
+              "emission": ("Emission Map", ("emission",)), "alpha": ("Alpha Map", ("alpha",)),
+              "gloss": ("Gloss Map", ("shininess",))}
 ENVIRONMENT_INPUT = "Environment Map"
 LIGHT_MAP_INPUTS = {"multiply": "Light Map ×", "add": "Light Map +"}  # the baked light, by its blend
 MATERIAL_SOCKETS = [
@@ -139,7 +140,7 @@ def material_group(node_groups, model, terms, law, lights):
         for label, fields in MAP_INPUTS.values():
             for field in fields:
                 value, texel = getattr(material, field), given[label]
-                mapped = o.mul(value, coverage(o, texel)) if field == "alpha" else o.vmul(value, texel)
+                mapped = o.mul(value, coverage(o, texel)) if field in ("alpha", "shininess") else o.vmul(value, texel)
                 setattr(material, field, mapped)
         I = models.illumination(o, terms, law, material, o.param("world", "I_a", (0.0, 0.0, 0.0)),
                                 [ParamLight(o, n, k) for n, k in lights],

@@ -5,6 +5,8 @@ the triangle's corners, colours interpolated; phong: normals interpolated and re
 evaluation per sample. Samples are (triangle, barycentrics in that triangle).
 """
 
+import dataclasses
+
 import numpy as np
 
 from .. import models
@@ -30,9 +32,10 @@ def _unit(v):
     return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
 
 
-def _lit(scene, soup, m, terms, tri, bary):
-    """The terms `terms` of material entry m at the samples, per the object's shading mode."""
-    material, mode = soup.materials[m], soup.material_shading[m]
+def _lit(scene, soup, m, terms, tri, bary, material=None):
+    """The terms `terms` of material entry m (or `material`, its values per sample) at the
+    samples, per the object's shading mode."""
+    material, mode = material or soup.materials[m], soup.material_shading[m]
     if mode == PHONG:
         P = np.einsum("ni,nik->nk", bary, soup.positions[tri])
         N = _unit(np.einsum("ni,nik->nk", bary, soup.corner_normals[tri]))
@@ -66,9 +69,13 @@ def _shade_material(scene, soup, m, tri, bary, dbary):
     for term in ("emission", "ambient", "diffuse", "specular"):
         if getattr(terms, term):
             groups.setdefault(_map_of_term(term, maps), []).append(term)
+    gloss = maps.get("gloss")
+    if gloss is not None and soup.material_shading[m] == PHONG:  # §9.2 gloss: n·T, per pixel
+        n = material.shininess * coverage(numpy_ops, texture_color(gloss, soup.uvs[tri], bary, dbary))
+        material = dataclasses.replace(material, shininess=n)
     color = np.zeros((len(tri), 3))
     for name, group in groups.items():
-        part = _lit(scene, soup, m, Terms(**{t: t in group for t in Terms.__dataclass_fields__}), tri, bary)
+        part = _lit(scene, soup, m, Terms(**{t: t in group for t in Terms.__dataclass_fields__}), tri, bary, material)
         color += part if name is None else texture_color(maps[name], soup.uvs[tri], bary, dbary) * part
     if "environment" in maps and terms.specular:
         color += _environment(scene, soup, m, tri, bary, dbary)
