@@ -59,7 +59,7 @@ def _strings(v):
 VEC2, VEC3 = _numbers(2), _numbers(3)
 TEXTURE = {"image": _string, "wrap": _string, "wrap_s": _string, "wrap_t": _string, "min_filter": _string,
            "mag_filter": _string, "lod_bias": _number, "modulate_ambient": _boolean,
-           "show_levels": _boolean, "blend": _string}
+           "show_levels": _boolean, "blend": _string, "strength": _number}
 MATERIAL = {"name": _string, "model": _string, "terms": _strings, "specular_law": _string,
             "ambient": VEC3, "diffuse": VEC3, "specular": VEC3, "shininess": _number,
             "emission": VEC3, "alpha": _number, "textures": {kind: TEXTURE for kind in S.TEXTURE_KINDS}}
@@ -197,7 +197,7 @@ class _Builder:
                           min_filter=d.get("min_filter", "linear_mipmap_linear"),
                           mag_filter=d.get("mag_filter", "linear"), lod_bias=d.get("lod_bias", 0.0))
         return S.TextureMap(self.textures[d["image"]], sampler, d.get("modulate_ambient", True),
-                            d.get("show_levels", False), d.get("blend", "multiply"))
+                            d.get("show_levels", False), d.get("blend", "multiply"), d.get("strength", 1.0))
 
     def mesh(self, where, d):
         kind = d.get("mesh", "cube")

@@ -79,13 +79,14 @@ class TextureMap:
     modulate_ambient: bool = True
     show_levels: bool = False  # show the MIP level each pixel reads (LEVEL_COLORS) instead of texels
     blend: str = "multiply"  # a light map multiplies the lit colour or is added to it ("add")
+    strength: float = 1.0  # a displacement map moves vertices by strength × its value
 
 
 # Maps multiply their coefficient: diffuse p_d (and p_a), specular p_s, emission e, alpha t and
 # gloss n (these two by the mean of its RGB; gloss in Phong shading only); a light map multiplies
 # or adds to the result; an environment map (equirectangular) adds p_s·E(R), the environment seen
-# in the mirror direction R of V.
-TEXTURE_KINDS = ("diffuse", "specular", "emission", "alpha", "gloss", "light", "environment")
+# in the mirror direction R of V; a displacement map moves the vertices along their normals.
+TEXTURE_KINDS = ("diffuse", "specular", "emission", "alpha", "gloss", "light", "environment", "displacement")
 LIGHT_MAP_BLENDS = ("multiply", "add")
 
 

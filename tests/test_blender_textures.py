@@ -209,3 +209,27 @@ def test_light_maps_match(blend):
     bscene = blender_scene(model)
     images = {e: engine_image(bscene, e) for e in ("numpy", "cycles", "eevee")}
     assert_equal(f"light map ({blend})", images)
+
+
+def test_displacement_matches():
+    """The geometry-nodes displacement moves the vertices as the NumPy engine does: the recipe's
+    scene rendered directly (displaced in NumPy) against Cycles (displaced by geometry nodes)."""
+    from ombrage.pipeline.raster import render
+
+    bumps = Texture(np.random.default_rng(6).random((8, 16, 3)).astype(np.float32), name="bumps")
+    ball = primitives.uv_sphere(48, 24, radius=1.0)
+    ball.uvs = project("spherical", ball.positions, ball.triangles)
+    rock = S.Material(name="rock", model="blinn_phong", ambient=np.full(3, 0.3), diffuse=np.full(3, 0.7),
+                      specular=np.full(3, 0.3), shininess=20.0,
+                      textures={"displacement": S.TextureMap(bumps, Sampler(mag_filter="linear", min_filter="linear"),
+                                                             strength=0.25)})
+    light = S.Light(name="key", type="point", position=np.array([-2.0, -4.0, 3.0]))
+    model = S.Scene(render=S.RenderSettings(120, 90, np.zeros(3), transparent=True),
+                    camera=S.Camera(matrix=look_at(np.array([0.0, -4.5, 0.5]), np.zeros(3), np.array([0.0, 0, 1])),
+                                    fov=np.radians(50)),
+                    ambient=S.Ambient(intensity=0.3), lights=[light], objects=[S.Object("rock", ball, materials=[rock])])
+    direct = render(model)
+    bscene = blender_scene(model)
+    assert [m.name for m in bpy.data.objects["rock"].modifiers] == ["Ombrage Displace"]
+    images = {"numpy": direct, "cycles": engine_image(bscene, "cycles"), "eevee": engine_image(bscene, "eevee")}
+    assert_equal("displacement", images)

@@ -227,3 +227,18 @@ def test_gloss_map_scales_the_shininess_per_pixel():
     half = np.cos(np.radians(30))
     assert np.allclose(image[4, 2, :3], half ** (40 * 0.25), atol=1e-6)
     assert np.allclose(image[4, 13, :3], half ** 40, atol=1e-6)
+
+
+def test_displacement_moves_vertices_along_their_normals():
+    """A constant map of ½ with strength 0.4 grows a unit sphere's radius to 1.2 and lifts a plane
+    by 0.2: positions read back from the triangle soup the rasterizer draws."""
+    from ombrage.pipeline.raster.geometry import build_soup
+
+    half = S.TextureMap(Texture(np.full((2, 2, 3), 0.5, np.float32)), Sampler(), strength=0.4)
+    material = S.Material(textures={"displacement": half})
+    sphere = primitives.uv_sphere(16, 8)
+    sphere.uvs = project("spherical", sphere.positions, sphere.triangles)
+    soup = build_soup(make_scene([S.Object("ball", sphere, materials=[material])]))
+    assert np.allclose(np.linalg.norm(soup.positions, axis=-1), 1.2)
+    soup = build_soup(make_scene([_quad(material)]))
+    assert np.allclose(soup.positions[..., 2], 0.2)

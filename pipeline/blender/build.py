@@ -4,7 +4,7 @@ import bpy
 import numpy as np
 from mathutils import Matrix, Vector
 
-from . import materials, properties, shading, sync
+from . import materials, properties, shading, sync, textures
 from .mesh import blender_mesh
 
 LIGHT_TYPES = {"point": "POINT", "sun": "SUN", "spot": "SPOT"}
@@ -83,6 +83,9 @@ def build_scene(model, bscene=None):
         if obj.interpolation != "perspective":
             bobj["ombrage_interpolation"] = obj.interpolation
         bscene.collection.objects.link(bobj)
+        displacement = next((m.textures["displacement"] for m in obj.materials if "displacement" in m.textures), None)
+        if displacement is not None:
+            textures.add_displacement(bobj, displacement)
         shading.set_shading(bobj, obj.shading)
     sync.sync(bscene)
     return bscene

@@ -8,7 +8,7 @@ compression), so Blender shades with exactly the course's vertex normals.
 import bpy
 import numpy as np
 
-from ..raster.geometry import facet_normals, vertex_normals
+from ..meshes.normals import facet_normals, vertex_normals
 
 
 def polygon_loops(mesh):

@@ -17,6 +17,7 @@ import numpy as np
 
 from ..scene import TextureMap
 from ..texture import Sampler, Texture
+from ..texture.maps import coverage
 from ..texture.sample import level_weight
 from ..texture.wrap import taps
 from .groups import ENVIRONMENT_INPUT, LIGHT_MAP_INPUTS, MAP_INPUTS, reflection_uv_group
@@ -95,17 +96,26 @@ def read_map(node, kind, cache):
     return TextureMap(cache[image.name], Sampler(**json.loads(source["ombrage_sampler"])), blend=blend or "multiply")
 
 
+def _texel(o, image, centre):
+    """The texel of `image` whose centre is at UV `centre`, in a shader or a geometry node tree."""
+    if o.tree.bl_idname == "GeometryNodeTree":
+        node = o.node("GeometryNodeImageTexture", [("Vector", centre)], interpolation="Closest", extension="EXTEND")
+        node.inputs["Image"].default_value = image
+    else:
+        node = o.node("ShaderNodeTexImage", [(0, centre)], image=image, interpolation="Closest", extension="EXTEND")
+    return node.outputs["Color"]
+
+
 def _lookup(o, image, u, v, linear, sampler):
     """One level's NEAREST or LINEAR lookup: its texels (wrapped by `wrap.taps`) read at their
-    centres by Closest Image Texture nodes, blended by the bilinear weights."""
+    centres by Closest image texture nodes, blended by the bilinear weights."""
     w, h = image.size
     color = (0.0, 0.0, 0.0)
     for j, b in taps(o, v, h, linear, sampler.wrap_t):
         for i, a in taps(o, u, w, linear, sampler.wrap_s):
             centre = o.node("ShaderNodeCombineXYZ", [(0, o.div(o.add(i, 0.5), float(w))),
                                                      (1, o.div(o.add(j, 0.5), float(h)))]).outputs[0]
-            texel = o.node("ShaderNodeTexImage", [(0, centre)], image=image, interpolation="Closest",
-                           extension="EXTEND").outputs["Color"]
+            texel = _texel(o, image, centre)
             color = o.vadd(color, o.scale(texel, o.mul(a, b)) if linear else texel)
     return color
 
@@ -227,3 +237,47 @@ def use_mip_levels(material, kind, level=None, texels_per_unit=None):
     level_node.location = (source.location.x - 200, source.location.y - 160)
     tree.links.new(level_node.outputs[0], source.inputs["Level"])
     return level_node
+
+
+DISPLACE_MODIFIER = "Ombrage Displace"
+
+
+def _course_normal(o):
+    """The course's vertex normal on the point domain: the normalized mean of the faces' normals."""
+    true_normal = o.node("GeometryNodeInputNormal", column=0).outputs["True Normal"]
+    return o.normalize(o.node("GeometryNodeFieldOnDomain", [("Value", true_normal)], domain="FACE",
+                              data_type="FLOAT_VECTOR").outputs[0])
+
+
+def displace_group(node_groups, image, sampler, strength):
+    """Geometry-nodes group "Ombrage Displace · …" (`pipeline.texture.displace` as nodes): each
+    vertex moves by strength × the mean, over its corners, of the map's value at their UVs, along
+    the course's vertex normal; the new shape's course normals are stored as custom normals."""
+
+    def build(tree):
+        o = NodeOps(tree, node_groups, None)
+        given = o.node("NodeGroupInput", column=0).outputs
+        uv = o.node("GeometryNodeInputNamedAttribute", [("Name", "UVMap")], data_type="FLOAT_VECTOR", column=0)
+        split = o.node("ShaderNodeSeparateXYZ", [(0, uv.outputs["Attribute"])]).outputs
+        height = coverage(o, _lookup(o, image, split[0], split[1], sampler.mag_filter == "linear", sampler))
+        per_vertex = o.node("GeometryNodeFieldOnDomain", [("Value", height)], domain="CORNER",
+                            data_type="FLOAT").outputs[0]
+        offset = o.scale(_course_normal(o), o.mul(per_vertex, float(strength)))
+        moved = o.node("GeometryNodeSetPosition", [("Geometry", given["Geometry"]), ("Offset", offset)]).outputs[0]
+        stored = o.node("GeometryNodeStoreNamedAttribute", [("Geometry", moved), ("Name", "custom_normal"),
+                                                            ("Value", _course_normal(o))],
+                        data_type="FLOAT_VECTOR", domain="POINT").outputs[0]
+        o.node("NodeGroupOutput", [(0, stored)]).is_active_output = True
+
+    sockets = [("Geometry", "INPUT", "NodeSocketGeometry", {}), ("Geometry", "OUTPUT", "NodeSocketGeometry", {})]
+    name = f"{DISPLACE_MODIFIER} · {image.name[len(IMAGE_PREFIX):]} · {sampler_code(sampler)} × {strength:g}"
+    key = repr((image.name, sampler_code(sampler), float(strength)))
+    return get_or_create(node_groups, name, "GeometryNodeTree", key, sockets, build)
+
+
+def add_displacement(obj, texture_map):
+    """The object's displacement modifier (before its other modifiers' shading): a new one."""
+    mod = obj.modifiers.new(DISPLACE_MODIFIER, "NODES")
+    mod.node_group = displace_group(bpy.data.node_groups, blender_image(texture_map.texture), texture_map.sampler,
+                                    texture_map.strength)
+    return mod

@@ -13,6 +13,8 @@ import numpy as np
 from .. import models
 from ..ops import numpy_ops
 from ..scene import SHADING_MODES
+from ..meshes.normals import facet_centroids, facet_normals, vertex_normals
+from ..texture.displace import displaced
 
 
 @dataclass
@@ -32,40 +34,6 @@ class Soup:
 def _unit(v):
     n = np.linalg.norm(v, axis=-1, keepdims=True)
     return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
-
-
-def facet_normals(mesh):
-    """Unit facet normals (F,) by Newell's method, F = number of facets."""
-    p = mesh.positions[mesh.triangles]
-    cross = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
-    n_facets = mesh.polygons.max() + 1 if len(mesh.polygons) else 0
-    summed = np.stack([np.bincount(mesh.polygons, cross[:, k], n_facets) for k in range(3)], 1)
-    return _unit(summed)
-
-
-def _facet_vertices(mesh):
-    """Unique (facet, vertex) pairs (n, 2): each vertex of each facet once."""
-    facets = np.repeat(mesh.polygons, 3)
-    vertices = mesh.triangles.ravel()
-    if np.array_equal(mesh.polygons, np.arange(len(mesh.polygons))):  # triangles only: all unique
-        return np.stack([facets, vertices], 1)
-    key = np.sort(facets * len(mesh.positions) + vertices)
-    key = key[np.concatenate(([True], key[1:] != key[:-1]))]
-    return np.stack([key // len(mesh.positions), key % len(mesh.positions)], 1)
-
-
-def vertex_normals(mesh, facet_n):
-    """Course §6.2: the normalized sum of the unit normals of the facets around each vertex."""
-    fv = _facet_vertices(mesh)
-    summed = np.stack([np.bincount(fv[:, 1], facet_n[fv[:, 0], k], len(mesh.positions)) for k in range(3)], 1)
-    return _unit(summed)
-
-
-def facet_centroids(mesh):
-    """Average of each facet's vertices (the face position Blender interpolates)."""
-    fv = _facet_vertices(mesh)
-    n = np.bincount(fv[:, 0])
-    return np.stack([np.bincount(fv[:, 0], mesh.positions[fv[:, 1], k]) for k in range(3)], 1) / n[:, None]
 
 
 def _cached(mesh, name, compute):
@@ -92,8 +60,17 @@ def _to_world(normals, normal_matrix, unit):
     return _unit(normals @ normal_matrix)
 
 
+def _displacement(obj):
+    """The object's mesh as its (first) displacement map moves it, computed once per map."""
+    maps = [m.textures["displacement"] for m in obj.materials if "displacement" in m.textures]
+    if not maps:
+        return obj.mesh
+    key = f"_displaced_{id(maps[0])}_{maps[0].strength}"
+    return _cached(obj.mesh, key, lambda mesh: displaced(mesh, maps[0]))
+
+
 def _object_soup(obj, camera):
-    mesh = obj.mesh
+    mesh = _displacement(obj)
     m3, shift = obj.matrix[:3, :3], obj.matrix[:3, 3]
     normal_matrix = np.linalg.inv(m3)  # row vectors: n_world = n_object · M⁻¹
     facet_n, corner_n = _cached(mesh, "_normals", _normals)
