@@ -32,6 +32,7 @@ extension: $(VENV)/.installed
 bench: $(VENV)/.installed
 	$(PY) benchmarks/raster.py
 	$(PY) benchmarks/uv.py
+	$(PY) benchmarks/texture.py
 
 clean:
 	rm -rf out dist wheels $(VENV) $(LTS)
