@@ -8,7 +8,8 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
 from ..pipeline.blender import materials, shading
 from ..pipeline.blender.extract import GEOMETRY_TYPES, mesh_from_evaluated, ombrage_node
-from ..pipeline.blender.textures import MAP_LABELS, read_map, show_image, use_mip_levels
+from ..pipeline.blender.mipmaps import use_mip_levels
+from ..pipeline.blender.textures import MAP_LABELS, read_map, show_image
 from ..pipeline.texture.density import texels_per_unit
 from ..pipeline.texture.preview import preview
 from ..pipeline.texture.texture import MIN_FILTERS

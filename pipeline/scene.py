@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .models import MODEL_TERMS, SPECULAR_LAWS, Terms
+from .models import MODEL_TERMS, Terms
 
 SHADING_MODES = ("flat", "gouraud", "phong")
 INTERPOLATIONS = ("perspective", "affine")

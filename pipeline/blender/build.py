@@ -4,7 +4,7 @@ import bpy
 import numpy as np
 from mathutils import Matrix, Vector
 
-from . import materials, properties, shading, sync, textures
+from . import displace, materials, properties, shading, sync
 from .mesh import blender_mesh
 
 LIGHT_TYPES = {"point": "POINT", "sun": "SUN", "spot": "SPOT"}
@@ -85,7 +85,7 @@ def build_scene(model, bscene=None):
         bscene.collection.objects.link(bobj)
         displacement = next((m.textures["displacement"] for m in obj.materials if "displacement" in m.textures), None)
         if displacement is not None:
-            textures.add_displacement(bobj, displacement)
+            displace.add_displacement(bobj, displacement)
         shading.set_shading(bobj, obj.shading)
     sync.sync(bscene)
     return bscene

@@ -9,7 +9,7 @@ import bpy
 import numpy as np
 
 from .. import scene as S
-from .groups import MATERIAL_INPUTS, SHADING_MODIFIER, parse_terms
+from .groups import MATERIAL_INPUTS, parse_terms
 from .textures import MAP_LABELS, read_map
 
 LIGHT_TYPES = {"POINT": "point", "SUN": "sun", "SPOT": "spot"}

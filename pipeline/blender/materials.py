@@ -65,7 +65,7 @@ def new_material(material, scene=None):
     node = attach(bmat, material.model, material.terms, material.law, scene)
     set_values(node, material)
     for kind, texture_map in material.textures.items():
-        if kind != "displacement":  # a modifier on the object (`textures.add_displacement`)
+        if kind != "displacement":  # a modifier on the object (`displace.add_displacement`)
             textures.attach_map(bmat, node, kind, texture_map)
     bmat.diffuse_color = (*np.asarray(material.diffuse, float), material.alpha)
     return bmat

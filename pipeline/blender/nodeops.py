@@ -20,7 +20,8 @@ MATH = {"add": "ADD", "sub": "SUBTRACT", "mul": "MULTIPLY", "div": "DIVIDE", "ma
 VECTOR_MATH = {"vadd": "ADD", "vsub": "SUBTRACT", "vmul": "MULTIPLY"}
 GROUP_NODE = {"ShaderNodeTree": "ShaderNodeGroup", "GeometryNodeTree": "GeometryNodeGroup"}
 # Trees built by an older definition are rebuilt: the stamp is a hash of the code that emits them.
-_SOURCES = ("models.py", "ops.py", "texture/wrap.py", "texture/maps.py", "texture/sample.py", "blender/nodeops.py", "blender/groups.py", "blender/textures.py")
+_SOURCES = ("models.py", "ops.py", "texture/wrap.py", "texture/maps.py", "texture/sample.py", "blender/nodeops.py",
+            "blender/groups.py", "blender/textures.py", "blender/mipmaps.py", "blender/displace.py")
 VERSION = hashlib.sha1(b"".join((Path(__file__).parents[1] / s).read_bytes() for s in _SOURCES)).hexdigest()[:12]
 COLUMN, ROW = 180, 160
 

@@ -17,11 +17,9 @@ import numpy as np
 
 from ..scene import TextureMap
 from ..texture import Sampler, Texture
-from ..texture.maps import coverage
-from ..texture.sample import level_weight
 from ..texture.wrap import taps
 from .groups import ENVIRONMENT_INPUT, LIGHT_MAP_INPUTS, MAP_INPUTS, reflection_uv_group
-from .nodeops import NodeOps, get_or_create, is_socket
+from .nodeops import NodeOps, get_or_create
 
 IMAGE_PREFIX = "Ombrage · "
 MAP_LABELS = {**{kind: label for kind, (label, _) in MAP_INPUTS.items()}, "environment": ENVIRONMENT_INPUT,
@@ -106,7 +104,7 @@ def _texel(o, image, centre):
     return node.outputs["Color"]
 
 
-def _lookup(o, image, u, v, linear, sampler):
+def lookup(o, image, u, v, linear, sampler):
     """One level's NEAREST or LINEAR lookup: its texels (wrapped by `wrap.taps`) read at their
     centres by Closest image texture nodes, blended by the bilinear weights."""
     w, h = image.size
@@ -128,7 +126,7 @@ def texture_group(node_groups, image, sampler):
         o = NodeOps(tree, node_groups, None)
         uv = o.node("NodeGroupInput", column=0).outputs[0]
         split = o.node("ShaderNodeSeparateXYZ", [(0, uv)]).outputs
-        color = _lookup(o, image, split[0], split[1], sampler.mag_filter == "linear", sampler)
+        color = lookup(o, image, split[0], split[1], sampler.mag_filter == "linear", sampler)
         o.node("NodeGroupOutput", [(0, color)]).is_active_output = True
 
     sockets = [("UV", "INPUT", "NodeSocketVector", {}), ("Color", "OUTPUT", "NodeSocketColor", {})]
@@ -152,132 +150,3 @@ def show_image(name, rgba, context=None):
         if area.type == "IMAGE_EDITOR":
             area.spaces.active.image = image
     return image
-
-
-def level_images(texture):
-    """The texture's MIP levels (the NumPy pyramid, `mipmap.pyramid`) as packed Blender images."""
-    return [blender_image(texture)] + [blender_image(Texture(level, name=f"{texture.name} · L{k}"))
-                                       for k, level in enumerate(texture.levels[1:], 1)]
-
-
-def mip_texture_group(node_groups, images, sampler):
-    """Shader group "Ombrage MIP Texture · …": UV and the level of detail λ in, OpenGL's lookup out —
-    the mag filter on level 0 for λ ≤ 0, else the min filter over the levels `level_weight` picks."""
-    n = len(images)
-
-    def build(tree):
-        o = NodeOps(tree, node_groups, None)
-        given = o.node("NodeGroupInput", column=0).outputs
-        split = o.node("ShaderNodeSeparateXYZ", [(0, given["UV"])]).outputs
-        lam = given["Level"]
-        minified = o.greater(lam, 0.0)
-        color = o.scale(_lookup(o, images[0], split[0], split[1], sampler.mag_filter == "linear", sampler),
-                        o.sub(1.0, minified))
-        linear = sampler.min_filter.startswith("linear")
-        for k, image in enumerate(images):
-            weight = level_weight(o, lam, k, n, sampler.min_filter)
-            if not is_socket(weight) and weight == 0.0:
-                continue
-            color = o.vadd(color, o.scale(_lookup(o, image, split[0], split[1], linear, sampler), o.mul(weight, minified)))
-        o.node("NodeGroupOutput", [(0, color)]).is_active_output = True
-
-    code = f"{sampler_code(sampler)}/{sampler.min_filter}"
-    name = f"Ombrage MIP Texture · {images[0].name[len(IMAGE_PREFIX):]} · {code}"
-    sockets = [("UV", "INPUT", "NodeSocketVector", {}), ("Level", "INPUT", "NodeSocketFloat", {}),
-               ("Color", "OUTPUT", "NodeSocketColor", {})]
-    tree = get_or_create(node_groups, name, "ShaderNodeTree", repr(([i.name for i in images], code)), sockets, build)
-    tree["ombrage_image"], tree["ombrage_sampler"] = images[0].name, code
-    return tree
-
-
-def auto_level_group(node_groups):
-    """Shader group "Ombrage MIP Level": λ = log2(texels per unit × the size of a pixel at the
-    shading point) + bias, the pixel's size being view distance × pixel angle (perspective) or the
-    pixel's width (orthographic), from the camera the sync writes. This ignores the surface's
-    tilt, which the NumPy engine's derivatives include."""
-
-    def build(tree):
-        o = NodeOps(tree, node_groups, None)
-        given = o.node("NodeGroupInput", column=0).outputs
-        distance = o.node("ShaderNodeCameraData", column=0).outputs["View Distance"]
-        size = o.add(o.mul(distance, o.param("camera", "pixel_angle", 0.0)), o.param("camera", "pixel_size", 0.0))
-        rho = o.mul(given["Texels per Unit"], size)
-        lam = o.node("ShaderNodeMath", [(0, rho), (1, 2.0)], operation="LOGARITHM").outputs[0]
-        o.node("NodeGroupOutput", [(0, o.add(lam, given["Bias"]))]).is_active_output = True
-
-    sockets = [("Texels per Unit", "INPUT", "NodeSocketFloat", {}), ("Bias", "INPUT", "NodeSocketFloat", {}),
-               ("Level", "OUTPUT", "NodeSocketFloat", {})]
-    return get_or_create(node_groups, "Ombrage MIP Level", "ShaderNodeTree", "", sockets, build)
-
-
-def use_mip_levels(material, kind, level=None, texels_per_unit=None):
-    """Switch a material's `kind` map to its MIP levels, at a fixed λ (`level`, a slider) or
-    automatically (`texels_per_unit` of the object's UV map); returns the level node."""
-    node = next(n for n in material.node_tree.nodes if n.bl_idname == "ShaderNodeGroup" and n.node_tree is not None
-                and "ombrage_model" in n.node_tree)
-    labels = LIGHT_MAP_INPUTS.values() if kind == "light" else [MAP_LABELS[kind]]
-    source = next(node.inputs[label] for label in labels if node.inputs[label].is_linked).links[0].from_node
-    texture_map = read_map(node, kind, {})
-    tree = material.node_tree
-    uv_link = source.inputs["UV"].links[0].from_socket
-    targets = [link.to_socket for link in source.outputs["Color"].links]
-    source.node_tree = mip_texture_group(bpy.data.node_groups, level_images(texture_map.texture), texture_map.sampler)
-    tree.links.new(uv_link, source.inputs["UV"])  # a new group drops the node's links: restore them
-    for socket in targets:
-        tree.links.new(source.outputs["Color"], socket)
-    if level is not None:
-        level_node = tree.nodes.new("ShaderNodeValue")
-        level_node.label = "MIP Level"
-        level_node.outputs[0].default_value = level
-    else:
-        level_node = tree.nodes.new("ShaderNodeGroup")
-        level_node.node_tree = auto_level_group(bpy.data.node_groups)
-        level_node.inputs["Texels per Unit"].default_value = texels_per_unit
-        level_node.inputs["Bias"].default_value = texture_map.sampler.lod_bias
-    level_node.location = (source.location.x - 200, source.location.y - 160)
-    tree.links.new(level_node.outputs[0], source.inputs["Level"])
-    return level_node
-
-
-DISPLACE_MODIFIER = "Ombrage Displace"
-
-
-def _course_normal(o):
-    """The course's vertex normal on the point domain: the normalized mean of the faces' normals."""
-    true_normal = o.node("GeometryNodeInputNormal", column=0).outputs["True Normal"]
-    return o.normalize(o.node("GeometryNodeFieldOnDomain", [("Value", true_normal)], domain="FACE",
-                              data_type="FLOAT_VECTOR").outputs[0])
-
-
-def displace_group(node_groups, image, sampler, strength):
-    """Geometry-nodes group "Ombrage Displace · …" (`pipeline.texture.displace` as nodes): each
-    vertex moves by strength × the mean, over its corners, of the map's value at their UVs, along
-    the course's vertex normal; the new shape's course normals are stored as custom normals."""
-
-    def build(tree):
-        o = NodeOps(tree, node_groups, None)
-        given = o.node("NodeGroupInput", column=0).outputs
-        uv = o.node("GeometryNodeInputNamedAttribute", [("Name", "UVMap")], data_type="FLOAT_VECTOR", column=0)
-        split = o.node("ShaderNodeSeparateXYZ", [(0, uv.outputs["Attribute"])]).outputs
-        height = coverage(o, _lookup(o, image, split[0], split[1], sampler.mag_filter == "linear", sampler))
-        per_vertex = o.node("GeometryNodeFieldOnDomain", [("Value", height)], domain="CORNER",
-                            data_type="FLOAT").outputs[0]
-        offset = o.scale(_course_normal(o), o.mul(per_vertex, float(strength)))
-        moved = o.node("GeometryNodeSetPosition", [("Geometry", given["Geometry"]), ("Offset", offset)]).outputs[0]
-        stored = o.node("GeometryNodeStoreNamedAttribute", [("Geometry", moved), ("Name", "custom_normal"),
-                                                            ("Value", _course_normal(o))],
-                        data_type="FLOAT_VECTOR", domain="POINT").outputs[0]
-        o.node("NodeGroupOutput", [(0, stored)]).is_active_output = True
-
-    sockets = [("Geometry", "INPUT", "NodeSocketGeometry", {}), ("Geometry", "OUTPUT", "NodeSocketGeometry", {})]
-    name = f"{DISPLACE_MODIFIER} · {image.name[len(IMAGE_PREFIX):]} · {sampler_code(sampler)} × {strength:g}"
-    key = repr((image.name, sampler_code(sampler), float(strength)))
-    return get_or_create(node_groups, name, "GeometryNodeTree", key, sockets, build)
-
-
-def add_displacement(obj, texture_map):
-    """The object's displacement modifier (before its other modifiers' shading): a new one."""
-    mod = obj.modifiers.new(DISPLACE_MODIFIER, "NODES")
-    mod.node_group = displace_group(bpy.data.node_groups, blender_image(texture_map.texture), texture_map.sampler,
-                                    texture_map.strength)
-    return mod
