@@ -92,6 +92,8 @@ def validate_material(where, mat):
             raise SceneError(f"{where}: {e}") from None
         _finite(where, f"textures.{kind}.sampler.lod_bias", texture_map.sampler.lod_bias, ())
         _choice(where, f"textures.{kind}.blend", texture_map.blend, LIGHT_MAP_BLENDS)
+        if kind != "environment" and not hasattr(texture_map.texture, "levels"):
+            _fail(where, f"textures.{kind}", "a cube map can only be an environment map")
 
 
 def validate_mesh(where, mesh, n_materials):

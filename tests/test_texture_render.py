@@ -242,3 +242,25 @@ def test_displacement_moves_vertices_along_their_normals():
     assert np.allclose(np.linalg.norm(soup.positions, axis=-1), 1.2)
     soup = build_soup(make_scene([_quad(material)]))
     assert np.allclose(soup.positions[..., 2], 0.2)
+
+
+def test_cube_map_faces_follow_opengl():
+    """OpenGL's table 8.19: +X reads face 0 at s = (−z/|x| + 1)/2, t = (−y/|x| + 1)/2, and so on;
+    a mirror facing the camera straight on reflects +Z (the camera's side): face 4's centre."""
+    from ombrage.pipeline.texture.images import load_texture
+    from ombrage.pipeline.texture.maps import cube_face
+
+    d = np.array([[1.0, -0.5, -0.5], [-1, 0.2, 0.4], [0.3, 1, 0.1], [0.3, -1, 0.1], [0.2, 0.1, 1], [0.2, 0.1, -1]])
+    face, st = cube_face(d)
+    assert face.tolist() == [0, 1, 2, 3, 4, 5]
+    assert np.allclose(st, [[0.75, 0.75], [0.7, 0.4], [0.65, 0.55], [0.65, 0.45], [0.6, 0.45], [0.4, 0.45]])
+    cube = load_texture("builtin:cube_axes")
+    mirror = S.Material(model="phong", ambient=np.zeros(3), diffuse=np.zeros(3), specular=np.ones(3),
+                        textures={"environment": S.TextureMap(cube, Sampler(mag_filter="nearest"))})
+    image = render(make_scene([_quad(mirror)], width=8, height=8, camera=_ortho_camera(), ambient=0.0))
+    assert np.allclose(image[4, 4, :3], 1.0)  # R = +Z hits face 4 at (½, ½): the light quadrant's corner
+    tilt = np.eye(4)
+    c, s = np.cos(np.radians(40)), np.sin(np.radians(40))
+    tilt[:3, :3] = [[1, 0, 0], [0, c, -s], [0, s, c]]  # R = (0, −sin 80°, cos 80°): face 3 (−Y), t ≈ 0.41
+    image = render(make_scene([_quad(mirror, tilt)], width=8, height=8, camera=_ortho_camera(), ambient=0.0))
+    assert np.allclose(image[4, 4, :3], [0.05, 0.4, 0.05])

@@ -58,6 +58,9 @@ def attach_map(material, node, kind, texture_map):
     if kind not in MAP_LABELS:
         raise ValueError(f"material '{material.name}': textures.{kind}: not available in Blender yet "
                          f"(Blender materials take {', '.join(MAP_LABELS)} maps)")
+    if not hasattr(texture_map.texture, "levels"):
+        raise ValueError(f"material '{material.name}': textures.{kind}: cube maps render in the NumPy engine "
+                         "only (Blender has no cube map node): use an equirectangular image")
     tree = material.node_tree
     group = tree.nodes.new("ShaderNodeGroup")
     group.node_tree = texture_group(bpy.data.node_groups, blender_image(texture_map.texture), texture_map.sampler)

@@ -14,7 +14,8 @@ from ..ops import numpy_ops
 from ..models import Terms
 from ..scene import SHADING_MODES
 from ..texture import sample
-from ..texture.maps import coverage, equirect
+from ..texture.maps import coverage, cube_face, equirect
+from ..texture.texture import CubeMap
 from ..texture.sample import level_view, sample_level
 from .camera import view_vectors
 
@@ -87,15 +88,24 @@ def _shade_material(scene, soup, m, tri, bary, dbary):
 
 
 def _environment(scene, soup, m, tri, bary, dbary):
-    """§9.3 environment reflection, p_s·E(R): the equirectangular map in the mirror direction of V
-    about the interpolated normal (in every shading mode), read on level 0."""
+    """§9.3 environment reflection, p_s·E(R): the equirectangular or cube map in the mirror direction
+    of V about the interpolated normal (in every shading mode), read on level 0."""
     material, maps = soup.materials[m], soup.materials[m].textures
     P = np.einsum("ni,nik->nk", bary, soup.positions[tri])
     N = _unit(np.einsum("ni,nik->nk", bary, soup.corner_normals[tri]))
     R = models.reflect(numpy_ops, N, view_vectors(scene.camera, P))
-    uv = np.stack(equirect(numpy_ops, (R[:, 0], R[:, 1], R[:, 2])), -1)
     env = maps["environment"]
-    texel = sample_level(env.texture.levels[0], uv, env.sampler.mag_filter == "linear", env.sampler)
+    linear = env.sampler.mag_filter == "linear"
+    if isinstance(env.texture, CubeMap):  # faces clamp at their edges, as OpenGL's cube maps do
+        face, st = cube_face(R)
+        sampler = dataclasses.replace(env.sampler, wrap_s="clamp_to_edge", wrap_t="clamp_to_edge")
+        texel = np.zeros((len(R), env.texture.faces[0].pixels.shape[2]), np.float32)
+        for f in np.unique(face):
+            at = face == f
+            texel[at] = sample_level(env.texture.faces[f].levels[0], st[at], linear, sampler)
+    else:
+        uv = np.stack(equirect(numpy_ops, (R[:, 0], R[:, 1], R[:, 2])), -1)
+        texel = sample_level(env.texture.levels[0], uv, linear, env.sampler)
     p_s = material.specular * (texture_color(maps["specular"], soup.uvs[tri], bary, dbary) if "specular" in maps else 1.0)
     return p_s * np.broadcast_to(texel[:, :3] if texel.shape[1] >= 3 else texel[:, :1], (len(tri), 3))
 

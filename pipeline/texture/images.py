@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .texture import Texture
+from .texture import CUBE_FACES, CubeMap, Texture
 
 BUILTIN = "builtin:"
 
@@ -27,20 +27,46 @@ def uvgrid(size=512, cells=8):
     return np.where(line[..., None], 0.0, rgb).astype(np.float32)
 
 
-PATTERNS = {"checker": checker, "uvgrid": uvgrid}
+PATTERNS = {"checker": checker, "uvgrid": uvgrid}  # and builtin:cube_axes, a cube map
+
+
+def cube_axes(size=32):
+    """A cube map whose faces are coloured by their axis (+X red, +Y green, +Z blue; negative
+    faces darker), with a lighter quadrant where s and t are both above ½ to show orientation."""
+    colors = [(1, 0.2, 0.2), (0.4, 0.05, 0.05), (0.2, 1, 0.2), (0.05, 0.4, 0.05), (0.2, 0.2, 1), (0.05, 0.05, 0.4)]
+    t = (np.arange(size) + 0.5) / size
+    quadrant = ((t[:, None] > 0.5) & (t[None, :] > 0.5))[..., None]
+    return [np.where(quadrant, 1.0, np.broadcast_to(np.array(c, np.float32), (size, size, 3))).astype(np.float32)
+            for c in colors]
 
 
 def load_texture(name, base=Path(".")):
-    """The texture `builtin:<pattern>` or the image file `name` (relative to `base`).
-    Raises OSError naming the file when it cannot be read."""
+    """The texture `builtin:<pattern>`, a cube map (`builtin:cube_axes`, or files named with
+    `{face}` for px, nx, py, ny, pz, nz: face images keep their first row at t = 0, as OpenGL
+    uploads them) or the image file `name` (relative to `base`). Raises OSError naming the file
+    when it cannot be read."""
+    if name == BUILTIN + "cube_axes":
+        return CubeMap(tuple(Texture(face, name=f"{name} {f}") for face, f in zip(cube_axes(), CUBE_FACES)), name)
+    if "{face}" in name:
+        faces = []
+        for f in CUBE_FACES:
+            path = Path(base) / name.format(face=f)
+            if not path.is_file():
+                raise OSError(f"{path}: cube map face image not found")
+            faces.append(Texture(_read(path), name=str(path)))
+        return CubeMap(tuple(faces), name)
     if name.startswith(BUILTIN):
         pattern = name[len(BUILTIN):]
         if pattern not in PATTERNS:
             raise ValueError(f"unknown built-in texture {name!r} (expected {', '.join(BUILTIN + p for p in PATTERNS)})")
         return Texture(PATTERNS[pattern](), name=name)
-    from ..imageio import read_image
-
     path = Path(base) / name
     if not path.is_file():
         raise OSError(f"{path}: image file not found")
-    return Texture(read_image(path)[::-1], name=str(path))
+    return Texture(_read(path)[::-1], name=str(path))
+
+
+def _read(path):
+    from ..imageio import read_image
+
+    return read_image(path)

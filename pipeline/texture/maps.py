@@ -3,6 +3,8 @@ against an ops back-end so the NumPy engine and the Blender node groups read the
 
 from math import pi
 
+import numpy as np
+
 
 def coverage(o, rgb):
     """An alpha map's value: the mean of the texel's RGB (a grey map reads as itself)."""
@@ -16,3 +18,21 @@ def equirect(o, d):
     u = o.add(o.mul(o.atan2(y, o.mul(x, -1.0)), 0.5 / pi), 0.5)
     v = o.add(o.mul(o.atan2(z, o.sqrt(o.add(o.mul(x, x), o.mul(y, y)))), 1.0 / pi), 0.5)
     return u, v
+
+
+# OpenGL 4.6 table 8.19: per major axis (face), the (sc, tc) components and their signs.
+_CUBE = ((2, -1, 1, -1), (2, 1, 1, -1), (0, 1, 2, 1), (0, 1, 2, -1), (0, 1, 1, -1), (0, -1, 1, -1))
+
+
+def cube_face(d):
+    """§9.3 cube mapping (NumPy only: Blender has no cube map): the face (n,) of directions d (n, 3)
+    and the (s, t) on it: the major axis picks the face, s = (sc/|ma| + 1)/2, t = (tc/|ma| + 1)/2."""
+    axis = np.argmax(np.abs(d), axis=1)
+    major = d[np.arange(len(d)), axis]
+    face = 2 * axis + (major < 0)
+    table = np.array(_CUBE)[face]
+    rows = np.arange(len(d))
+    sc = table[:, 1] * d[rows, table[:, 0]]
+    tc = table[:, 3] * d[rows, table[:, 2]]
+    ma = np.abs(major)
+    return face, np.stack([(sc / ma + 1) / 2, (tc / ma + 1) / 2], -1)

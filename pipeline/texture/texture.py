@@ -51,3 +51,14 @@ class Texture:
     @property
     def size(self):
         return self.pixels.shape[1], self.pixels.shape[0]
+
+
+CUBE_FACES = ("px", "nx", "py", "ny", "pz", "nz")  # +X, −X, +Y, −Y, +Z, −Z, OpenGL's face order
+
+
+@dataclass(eq=False)
+class CubeMap:
+    """An environment as the six faces of a cube (OpenGL's cube map), each a Texture."""
+
+    faces: tuple
+    name: str = "cube map"
