@@ -11,6 +11,7 @@ from blender_helpers import bpy, fresh
 from ombrage.pipeline import scene as S
 from ombrage.pipeline.blender import groups, materials, shading, sync
 from ombrage.pipeline.blender.extract import material_from_blender, ombrage_node
+from ombrage.pipeline.texture import Sampler, Texture
 
 pytestmark = pytest.mark.bpy
 
@@ -127,9 +128,12 @@ def test_every_panel_draws_existing_properties(extension):
     obj = bpy.context.object
     plain = bpy.data.materials.new("plain")
     obj.data.materials.append(plain)
-    ombrage = materials.new_material(S.Material(name="o", model="blinn_phong"))
+    course = materials.new_material(S.Material(name="o", model="blinn_phong"))
+    textured = materials.new_material(S.Material(name="t", textures={
+        "diffuse": S.TextureMap(Texture(np.ones((2, 2, 3)), name="panel"), Sampler())}))
     lights = [bpy.data.lights.new(kind, kind) for kind in ("POINT", "SUN", "SPOT", "AREA")]
-    contexts = [dict(object=obj, material=m, light=None, world=bscene.world, scene=bscene) for m in (plain, ombrage, None)]
+    contexts = [dict(object=obj, material=m, light=None, world=bscene.world, scene=bscene)
+                for m in (plain, course, textured, None)]
     contexts += [dict(object=obj, material=None, light=light, world=bscene.world, scene=bscene) for light in lights]
     drawn = 0
     for panel in panels.CLASSES:
@@ -140,7 +144,7 @@ def test_every_panel_draws_existing_properties(extension):
             owner = types.SimpleNamespace(layout=Recorder())
             panel.draw(owner, context)
             drawn += 1
-    assert drawn >= 10
+    assert drawn >= 11
 
 
 def test_operators_are_searchable_undoable_and_keep_the_users_data(extension):
@@ -290,8 +294,6 @@ def test_xatlas_operator_maps_every_loop_and_refuses_a_ninth_map(extension):
 
 
 def test_build_mip_levels_operator_switches_the_map_to_its_pyramid(extension):
-    from ombrage.pipeline.texture import Sampler, Texture
-
     fresh()
     bpy.ops.mesh.primitive_plane_add(size=2.0)
     obj = bpy.context.object
