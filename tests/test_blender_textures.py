@@ -233,3 +233,21 @@ def test_displacement_matches():
     assert [m.name for m in bpy.data.objects["rock"].modifiers] == ["Ombrage Displace"]
     images = {"numpy": direct, "cycles": engine_image(bscene, "cycles"), "eevee": engine_image(bscene, "eevee")}
     assert_equal("displacement", images)
+
+
+def test_minified_nearest_lookups_agree_in_all_three_engines():
+    """EEVEE's GPU mipmapping does not touch the texture group: it reads texel centres with Closest
+    interpolation, so a minified NEAREST floor is the same texel in NumPy, Cycles and EEVEE."""
+    from ombrage.pipeline.texture.images import checker
+
+    mesh = primitives.plane(400.0)
+    mesh.uvs = project("planar", mesh.positions, mesh.triangles) * 40.0
+    floor = S.Material(name="minified", model="ambient", ambient=np.ones(3),
+                       textures={"diffuse": S.TextureMap(Texture(checker(64, 8), name="far"),
+                                                         Sampler(min_filter="nearest", mag_filter="nearest"))})
+    camera = S.Camera(matrix=look_at(np.array([0.0, -190.0, 6.0]), np.array([0.0, -140.0, 0.0]), np.array([0.0, 0, 1])),
+                      fov=np.radians(70))
+    model = S.Scene(render=S.RenderSettings(128, 64, np.zeros(3), transparent=True), camera=camera,
+                    ambient=S.Ambient(intensity=1.0), objects=[S.Object("floor", mesh, materials=[floor])])
+    bscene = blender_scene(model)
+    assert_equal("minified NEAREST floor", {e: engine_image(bscene, e) for e in ("numpy", "cycles", "eevee")})
