@@ -85,8 +85,10 @@ class TextureMap:
 # Maps multiply their coefficient: diffuse p_d (and p_a), specular p_s, emission e, alpha t and
 # gloss n (these two by the mean of its RGB; gloss in Phong shading only); a light map multiplies
 # or adds to the result; an environment map (equirectangular) adds p_s·E(R), the environment seen
-# in the mirror direction R of V; a displacement map moves the vertices along their normals.
-TEXTURE_KINDS = ("diffuse", "specular", "emission", "alpha", "gloss", "light", "environment", "displacement")
+# in the mirror direction R of V; a displacement map moves the vertices along their normals; a
+# normal map (tangent space) tilts the shading normal, in Phong shading.
+TEXTURE_KINDS = ("diffuse", "specular", "emission", "alpha", "gloss", "normal", "light", "environment",
+                 "displacement")
 LIGHT_MAP_BLENDS = ("multiply", "add")
 
 
@@ -124,6 +126,7 @@ class Mesh:
     normals: np.ndarray | None = None  # (T, 3, 3) per-corner normals the mesh carries, or None
     uvs: np.ndarray | None = None  # (T, 3, 2) per-corner texture coordinates, or None
     material: np.ndarray | None = None  # (T,) index into the object's materials; None: all 0
+    tangents: np.ndarray | None = None  # (T, 3, 4) per-corner tangent and bitangent sign, or None (computed)
 
     def __post_init__(self):
         self.positions = np.asarray(self.positions, dtype=float).reshape(-1, 3)

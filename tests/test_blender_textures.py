@@ -251,3 +251,47 @@ def test_minified_nearest_lookups_agree_in_all_three_engines():
                     ambient=S.Ambient(intensity=1.0), objects=[S.Object("floor", mesh, materials=[floor])])
     bscene = blender_scene(model)
     assert_equal("minified NEAREST floor", {e: engine_image(bscene, e) for e in ("numpy", "cycles", "eevee")})
+
+
+def _normal_scene(mesh, texels):
+    material = S.Material(name="bumpy", model="blinn_phong", ambient=np.full(3, 0.2), diffuse=np.full(3, 0.7),
+                          specular=np.full(3, 0.4), shininess=20.0,
+                          textures={"normal": S.TextureMap(Texture(texels, name="normals"),
+                                                           Sampler(mag_filter="linear", min_filter="linear"))})
+    light = S.Light(name="key", type="point", position=np.array([-2.0, -4.0, 3.0]))
+    return S.Scene(render=S.RenderSettings(120, 90, np.zeros(3), transparent=True),
+                   camera=S.Camera(matrix=look_at(np.array([0.0, -4.0, 1.0]), np.zeros(3), np.array([0.0, 0, 1])),
+                                   fov=np.radians(50)),
+                   ambient=S.Ambient(intensity=0.2), lights=[light], objects=[S.Object("thing", mesh, materials=[material])])
+
+
+def _random_normals(shape, seed):
+    n = np.random.default_rng(seed).normal(size=shape) * [0.35, 0.35, 0.0] + [0.0, 0.0, 1.0]
+    return (n / np.linalg.norm(n, axis=-1, keepdims=True) * 0.5 + 0.5).astype(np.float32)
+
+
+def test_normal_map_matches_on_a_plane():
+    """On a planar quad the NumPy tangents are Blender's: the recipe rendered directly equals Cycles and EEVEE."""
+    from ombrage.pipeline.raster import render
+
+    quad = primitives.plane(2.5)
+    quad.uvs = project("planar", quad.positions, quad.triangles)
+    model = _normal_scene(quad, _random_normals((8, 8, 3), 3))
+    bscene = blender_scene(model)
+    assert_equal("normal map, plane", {"numpy": render(model), "cycles": engine_image(bscene, "cycles"),
+                                       "eevee": engine_image(bscene, "eevee")})
+
+
+def test_normal_map_with_blenders_tangents_on_a_sphere():
+    """On a sphere, the NumPy engine reading Blender's MikkTSpace tangents equals Cycles; the
+    recipe's own tangents (MikkTSpace-like) are measured against it."""
+    from ombrage.pipeline.raster import render
+
+    ball = primitives.uv_sphere(48, 24, radius=1.2)
+    ball.uvs = project("spherical", ball.positions, ball.triangles)
+    model = _normal_scene(ball, _random_normals((16, 32, 3), 4))
+    bscene = blender_scene(model)
+    images = {e: engine_image(bscene, e) for e in ("numpy", "cycles", "eevee")}
+    assert_equal("normal map, sphere (Blender's tangents)", images)
+    RESULTS.append(("normal map, sphere (own tangents)", "numpy/cycles (not asserted)",
+                    compare(render(model), images["cycles"])))

@@ -264,3 +264,18 @@ def test_cube_map_faces_follow_opengl():
     tilt[:3, :3] = [[1, 0, 0], [0, c, -s], [0, s, c]]  # R = (0, −sin 80°, cos 80°): face 3 (−Y), t ≈ 0.41
     image = render(make_scene([_quad(mirror, tilt)], width=8, height=8, camera=_ortho_camera(), ambient=0.0))
     assert np.allclose(image[4, 4, :3], [0.05, 0.4, 0.05])
+
+
+def test_normal_map_tilts_the_shading_normal():
+    """Planar UVs on the quad: T = +X, B = +Y, N = +Z. A texel (½ + ½ sin θ, ½, ½ + ½ cos θ) turns
+    N to (sin θ, 0, cos θ): under a sun straight down, I = p_d·cos θ."""
+    theta = np.radians(50)
+    texel = np.array([[[0.5 + 0.5 * np.sin(theta), 0.5, 0.5 + 0.5 * np.cos(theta)]]], np.float32)
+    material = S.Material(model="diffuse", diffuse=np.full(3, 0.8),
+                          textures={"normal": S.TextureMap(Texture(texel), Sampler(mag_filter="nearest"))})
+    sun = S.Light(type="sun", direction=np.array([0.0, 0.0, -1.0]))
+    image = render(make_scene([_quad(material)], [sun], width=8, height=8, camera=_ortho_camera()))
+    assert np.allclose(image[..., :3], 0.8 * np.cos(theta), atol=1e-5)
+    tilted_sun = S.Light(type="sun", direction=-np.array([np.sin(theta), 0.0, np.cos(theta)]))
+    image = render(make_scene([_quad(material)], [tilted_sun], width=8, height=8, camera=_ortho_camera()))
+    assert np.allclose(image[..., :3], 0.8, atol=1e-5)  # the light now comes along the tilted normal

@@ -131,20 +131,34 @@ def camera_from_object(obj):
                     clip_start=data.clip_start, clip_end=data.clip_end)
 
 
-def mesh_from_evaluated(obj):
+def _tangents(mesh, loops):
+    """Blender's own (MikkTSpace) tangents of the active UV map per loop-triangle corner, or None
+    where Blender cannot make them (n-gons): the NumPy engine then builds its own."""
+    try:
+        mesh.calc_tangents(uvmap=mesh.uv_layers.active.name)
+    except RuntimeError:
+        return None
+    tangent = _array(mesh.loops, "tangent", 3)
+    sign = _array(mesh.loops, "bitangent_sign", 1)
+    return np.concatenate([tangent, sign[:, None]], 1)[loops].astype(float)
+
+
+def mesh_from_evaluated(obj, tangents=False):
     """A scene.Mesh from an evaluated object's mesh: loop triangles with their polygon (facet),
-    corner normals, material index and active UV map."""
+    corner normals, material index and active UV map (and Blender's tangents, if asked)."""
     mesh = obj.to_mesh() if obj.type != "MESH" else obj.data
     mesh.calc_loop_triangles()
     tris = mesh.loop_triangles
     loops = _array(tris, "loops", 3, np.int32)
     normals = _array(mesh.corner_normals, "vector", 3)[loops]
-    uvs = None
+    uvs = frame = None
     if mesh.uv_layers.active is not None:
         uvs = _array(mesh.uv_layers.active.uv, "vector", 2)[loops]
+        frame = _tangents(mesh, loops) if tangents else None
     result = S.Mesh(_array(mesh.vertices, "co", 3), _array(tris, "vertices", 3, np.int32),
                     polygons=_array(tris, "polygon_index", 1, np.int32),
-                    normals=normals.astype(float), uvs=uvs, material=_array(tris, "material_index", 1, np.int32))
+                    normals=normals.astype(float), uvs=uvs, material=_array(tris, "material_index", 1, np.int32),
+                    tangents=frame)
     if obj.type != "MESH":
         obj.to_mesh_clear()
     return result
@@ -176,11 +190,12 @@ def scene_from_depsgraph(depsgraph, width, height, transparent=False):
                 out.lights.append(light)
         elif obj.type in GEOMETRY_TYPES and "ombrage_halo" not in obj:
             key = obj.data.as_pointer() if obj.type == "MESH" else obj.as_pointer()
-            if key not in meshes:
-                meshes[key] = mesh_from_evaluated(obj)
             for s in obj.material_slots:
                 if s.material not in materials:
                     materials[s.material] = material_from_blender(s.material, images)
+            if key not in meshes:
+                normal_mapped = any("normal" in materials[s.material].textures for s in obj.material_slots)
+                meshes[key] = mesh_from_evaluated(obj, tangents=normal_mapped)
             slots = [materials[s.material] for s in obj.material_slots]
             mesh = meshes[key]
             if not len(mesh.triangles):

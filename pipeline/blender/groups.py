@@ -102,6 +102,7 @@ MAP_INPUTS = {"diffuse": ("Diffuse Map", ("ambient", "diffuse")), "specular": ("
               "emission": ("Emission Map", ("emission",)), "alpha": ("Alpha Map", ("alpha",)),
               "gloss": ("Gloss Map", ("shininess",))}
 ENVIRONMENT_INPUT = "Environment Map"
+NORMAL_INPUT = "Normal Map"
 LIGHT_MAP_INPUTS = {"multiply": "Light Map ×", "add": "Light Map +"}  # the baked light, by its blend
 MATERIAL_SOCKETS = [
     (label, "INPUT", kind, {"default_value": (d,) * 3 + (1.0,), "description": tip} if kind == "NodeSocketColor"
@@ -112,6 +113,8 @@ MATERIAL_SOCKETS = [
     for label, fields in MAP_INPUTS.values()] + [
     (ENVIRONMENT_INPUT, "INPUT", "NodeSocketColor", {"default_value": (0.0, 0.0, 0.0, 1.0), "hide_value": True,
                                                       "description": "E(R): adds p_s·E, the environment in the mirror direction (§9.3)"}),
+    (NORMAL_INPUT, "INPUT", "NodeSocketColor", {"default_value": (0.5, 0.5, 1.0, 1.0), "hide_value": True,
+                                                 "description": "A tangent-space normal map tilting N (§9.2), in Phong shading"}),
     *[(label, "INPUT", "NodeSocketColor", {"default_value": (float(blend == "multiply"),) * 3 + (1.0,), "hide_value": True,
                                            "description": f"A light map {blend + 'ing' if blend == 'add' else 'multiplying'} the result (§9.2)"})
       for blend, label in LIGHT_MAP_INPUTS.items()],
@@ -128,14 +131,20 @@ def _ops(tree, node_groups, geometry=False):
     return NodeOps(tree, node_groups, names)
 
 
-def material_group(node_groups, model, terms, law, lights):
-    """The shader group of a material with this model; `lights` is ((name, kind), …)."""
+def material_group(node_groups, model, terms, law, lights, normal_mapped=False):
+    """The shader group of a material with this model; `lights` is ((name, kind), …). A
+    normal-mapped variant tilts the shading normal with Blender's Normal Map node (tangent space,
+    Blender's tangents of the UV map "UVMap"), as the NumPy engine does."""
     lights = _lit(terms, lights)
 
     def build(tree):
         o = _ops(tree, node_groups)
         given = o.node("NodeGroupInput", column=0).outputs
         geometry = o.node("ShaderNodeNewGeometry", column=0).outputs
+        normal = geometry["Normal"]
+        if normal_mapped:
+            normal = o.node("ShaderNodeNormalMap", [("Color", given[NORMAL_INPUT])], space="TANGENT",
+                            uv_map="UVMap").outputs["Normal"]
         material = SimpleNamespace(**{field: given[label] for field, label, *_ in MATERIAL_INPUTS})
         for label, fields in MAP_INPUTS.values():
             for field in fields:
@@ -144,7 +153,7 @@ def material_group(node_groups, model, terms, law, lights):
                 setattr(material, field, mapped)
         I = models.illumination(o, terms, law, material, o.param("world", "I_a", (0.0, 0.0, 0.0)),
                                 [ParamLight(o, n, k) for n, k in lights],
-                                geometry["Position"], geometry["Normal"], geometry["Incoming"])
+                                geometry["Position"], normal, geometry["Incoming"])
         # Flat and Gouraud objects carry their colour in attributes, and the flag says so.
         stored = (0.0, 0.0, 0.0)
         for attribute, _, label in SHADE_PARTS:
@@ -162,8 +171,8 @@ def material_group(node_groups, model, terms, law, lights):
                                             (2, emission.outputs[0])])
         o.node("NodeGroupOutput", [(0, mix.outputs[0])]).is_active_output = True
 
-    name = model_group_name(model, terms, law)
-    tree = get_or_create(node_groups, name, "ShaderNodeTree", repr((model, terms_code(terms), law, lights)),
+    name = model_group_name(model, terms, law) + (" · normal map" if normal_mapped else "")
+    tree = get_or_create(node_groups, name, "ShaderNodeTree", repr((model, terms_code(terms), law, lights, normal_mapped)),
                          MATERIAL_SOCKETS, build)
     tree["ombrage_model"], tree["ombrage_terms"], tree["ombrage_law"] = model, terms_code(terms), law
     return tree

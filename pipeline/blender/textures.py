@@ -18,12 +18,12 @@ import numpy as np
 from ..scene import TextureMap
 from ..texture import Sampler, Texture
 from ..texture.wrap import taps
-from .groups import ENVIRONMENT_INPUT, LIGHT_MAP_INPUTS, MAP_INPUTS, reflection_uv_group
+from .groups import ENVIRONMENT_INPUT, LIGHT_MAP_INPUTS, MAP_INPUTS, NORMAL_INPUT, reflection_uv_group
 from .nodeops import NodeOps, get_or_create
 
 IMAGE_PREFIX = "Ombrage · "
 MAP_LABELS = {**{kind: label for kind, (label, _) in MAP_INPUTS.items()}, "environment": ENVIRONMENT_INPUT,
-              "light": LIGHT_MAP_INPUTS["multiply"]}
+              "normal": NORMAL_INPUT, "light": LIGHT_MAP_INPUTS["multiply"]}
 
 
 def _label(kind, texture_map):

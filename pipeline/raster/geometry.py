@@ -14,6 +14,7 @@ from .. import models
 from ..ops import numpy_ops
 from ..scene import SHADING_MODES
 from ..meshes.normals import facet_centroids, facet_normals, vertex_normals
+from ..meshes.tangents import corner_tangents
 from ..texture.displace import displaced
 
 
@@ -29,6 +30,7 @@ class Soup:
     affine: np.ndarray  # (T,) bool
     material_shading: np.ndarray  # (M,) shading mode of each material entry
     uvs: np.ndarray | None = None  # (T, 3, 2) texture coordinates, when any mesh has them
+    tangents: np.ndarray | None = None  # (T, 3, 4) world tangents and signs, when a normal map needs them
 
 
 def _unit(v):
@@ -105,9 +107,27 @@ def build_soup(scene):
         return Soup(z, z, z[:, 0], z[:, 0], np.zeros(0, int), [], np.zeros(0, int), np.zeros(0, bool),
                     np.zeros(0, int))
     cat = lambda k: np.concatenate([p[k] if p[k] is not None else np.zeros_like(p[2]) for p in parts])
-    meshes = [obj.mesh for obj in scene.objects if len(obj.mesh.triangles)]
+    drawn = [obj for obj in scene.objects if len(obj.mesh.triangles)]
     uvs = None
-    if any(m.uvs is not None for m in meshes):
-        uvs = np.concatenate([m.uvs if m.uvs is not None else np.zeros((len(m.triangles), 3, 2)) for m in meshes])
+    if any(o.mesh.uvs is not None for o in drawn):
+        uvs = np.concatenate([o.mesh.uvs if o.mesh.uvs is not None else np.zeros((len(o.mesh.triangles), 3, 2))
+                              for o in drawn])
+    tangents = None
+    if any("normal" in m.textures for m in materials):
+        tangents = np.concatenate([_world_tangents(o) for o in drawn])
     return Soup(cat(0), cat(1), cat(2), cat(3), np.concatenate(material_ids), materials,
-                np.concatenate(shading), np.concatenate(affine), np.array(material_shading), uvs)
+                np.concatenate(shading), np.concatenate(affine), np.array(material_shading), uvs, tangents)
+
+
+def _world_tangents(obj):
+    """(T, 3, 4) tangents carried to the world like directions (and the sign flipped by a mirroring
+    transform); zeros for meshes without UVs."""
+    mesh = _displacement(obj)
+    if mesh.uvs is None:
+        return np.zeros((len(mesh.triangles), 3, 4))
+    t = mesh.tangents
+    if t is None:
+        t = _cached(mesh, "_tangents", lambda m: corner_tangents(m.positions, m.triangles, m.uvs,
+                                                                _normals(m)[1]))
+    m3 = obj.matrix[:3, :3]
+    return np.concatenate([_unit(t[..., :3] @ m3.T), t[..., 3:] * np.sign(np.linalg.det(m3))], -1)

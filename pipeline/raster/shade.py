@@ -33,13 +33,15 @@ def _unit(v):
     return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
 
 
-def _lit(scene, soup, m, terms, tri, bary, material=None):
+def _lit(scene, soup, m, terms, tri, bary, material=None, normal_map=None, dbary=None):
     """The terms `terms` of material entry m (or `material`, its values per sample) at the
-    samples, per the object's shading mode."""
+    samples, per the object's shading mode (with a normal map's tilt, in Phong shading)."""
     material, mode = material or soup.materials[m], soup.material_shading[m]
     if mode == PHONG:
         P = np.einsum("ni,nik->nk", bary, soup.positions[tri])
         N = _unit(np.einsum("ni,nik->nk", bary, soup.corner_normals[tri]))
+        if normal_map is not None:
+            N = _mapped_normal(soup, normal_map, tri, bary, dbary, N)
         return _illuminate(scene, material, terms, P, N)
     # Flat and Gouraud light each triangle that is seen once, then spread the result.
     seen, index = np.unique(tri, return_inverse=True)
@@ -76,7 +78,8 @@ def _shade_material(scene, soup, m, tri, bary, dbary):
         material = dataclasses.replace(material, shininess=n)
     color = np.zeros((len(tri), 3))
     for name, group in groups.items():
-        part = _lit(scene, soup, m, Terms(**{t: t in group for t in Terms.__dataclass_fields__}), tri, bary, material)
+        part = _lit(scene, soup, m, Terms(**{t: t in group for t in Terms.__dataclass_fields__}), tri, bary, material,
+                    maps.get("normal"), dbary)
         color += part if name is None else texture_color(maps[name], soup.uvs[tri], bary, dbary) * part
     if "environment" in maps and terms.specular:
         color += _environment(scene, soup, m, tri, bary, dbary)
@@ -85,6 +88,16 @@ def _shade_material(scene, soup, m, tri, bary, dbary):
         baked = texture_color(light, soup.uvs[tri], bary, dbary)
         color = color * baked if light.blend == "multiply" else color + baked
     return color
+
+
+def _mapped_normal(soup, normal_map, tri, bary, dbary, N):
+    """§9.2 tangent-space normal map, as Blender's Normal Map node: c = 2·texel − 1 and
+    N′ = normalize(c_x·T + c_y·B + c_z·N) with B = sign·(N × T), T the interpolated tangent."""
+    c = 2.0 * texture_color(normal_map, soup.uvs[tri], bary, dbary) - 1.0
+    frame = np.einsum("ni,nik->nk", bary, soup.tangents[tri])
+    T, sign = frame[:, :3], np.sign(frame[:, 3:])
+    B = sign * np.cross(N, T)
+    return _unit(c[:, :1] * T + c[:, 1:2] * B + c[:, 2:3] * N)
 
 
 def _environment(scene, soup, m, tri, bary, dbary):
