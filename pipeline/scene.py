@@ -79,15 +79,16 @@ class TextureMap:
     modulate_ambient: bool = True
     show_levels: bool = False  # show the MIP level each pixel reads (LEVEL_COLORS) instead of texels
     blend: str = "multiply"  # a light map multiplies the lit colour or is added to it ("add")
-    strength: float = 1.0  # a displacement map moves vertices by strength × its value
+    strength: float = 1.0  # displacement / bump maps: the distance one unit of the map stands for
 
 
 # Maps multiply their coefficient: diffuse p_d (and p_a), specular p_s, emission e, alpha t and
 # gloss n (these two by the mean of its RGB; gloss in Phong shading only); a light map multiplies
 # or adds to the result; an environment map (equirectangular) adds p_s·E(R), the environment seen
 # in the mirror direction R of V; a displacement map moves the vertices along their normals; a
-# normal map (tangent space) tilts the shading normal, in Phong shading.
-TEXTURE_KINDS = ("diffuse", "specular", "emission", "alpha", "gloss", "normal", "light", "environment",
+# normal map (tangent space) or a bump map (height × strength) tilts the shading normal, in Phong
+# shading.
+TEXTURE_KINDS = ("diffuse", "specular", "emission", "alpha", "gloss", "normal", "bump", "light", "environment",
                  "displacement")
 LIGHT_MAP_BLENDS = ("multiply", "add")
 

@@ -295,3 +295,19 @@ def test_normal_map_with_blenders_tangents_on_a_sphere():
     assert_equal("normal map, sphere (Blender's tangents)", images)
     RESULTS.append(("normal map, sphere (own tangents)", "numpy/cycles (not asserted)",
                     compare(render(model), images["cycles"])))
+
+
+def test_bump_map_matches():
+    """Blender's Bump node differences the height over a small fraction (BUMP_FILTER_WIDTH) of the
+    pixel's footprint; the NumPy engine takes the derivative in the same formula (LINEAR map)."""
+    from ombrage.pipeline.raster import render
+
+    hills = Texture(np.random.default_rng(8).random((6, 12, 3)).astype(np.float32), name="hills")
+    ball = primitives.uv_sphere(48, 24, radius=1.2)
+    ball.uvs = project("spherical", ball.positions, ball.triangles)
+    model = _normal_scene(ball, np.zeros((1, 1, 3), np.float32))
+    material = model.objects[0].materials[0]
+    material.textures = {"bump": S.TextureMap(hills, Sampler(mag_filter="linear", min_filter="linear"), strength=0.2)}
+    bscene = blender_scene(model)
+    images = {"numpy": render(model), "cycles": engine_image(bscene, "cycles"), "eevee": engine_image(bscene, "eevee")}
+    assert_equal("bump map", images)

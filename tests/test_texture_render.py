@@ -279,3 +279,19 @@ def test_normal_map_tilts_the_shading_normal():
     tilted_sun = S.Light(type="sun", direction=-np.array([np.sin(theta), 0.0, np.cos(theta)]))
     image = render(make_scene([_quad(material)], [tilted_sun], width=8, height=8, camera=_ortho_camera()))
     assert np.allclose(image[..., :3], 0.8, atol=1e-5)  # the light now comes along the tilted normal
+
+
+def test_bump_map_tilts_by_the_surface_gradient_of_height():
+    """Height h = u on the 2-unit quad, so ∂h/∂x = ½ per unit; with strength d the normal becomes
+    normalize(−½d, 0, 1) (Blender's Bump node formula); a sun straight down gives p_d/√(1 + d²/4)."""
+    ramp = ((np.arange(64) + 0.5) / 64).astype(np.float32)
+    height = np.repeat(np.broadcast_to(ramp, (4, 64))[..., None], 3, 2)
+    material = S.Material(model="diffuse", diffuse=np.full(3, 0.8),
+                          textures={"bump": S.TextureMap(Texture(height), Sampler(wrap_s="clamp_to_edge", mag_filter="linear"),
+                                                         strength=1.5)})
+    sun = S.Light(type="sun", direction=np.array([0.0, 0.0, -1.0]))
+    image = render(make_scene([_quad(material)], [sun], width=32, height=32, camera=_ortho_camera()))
+    assert np.allclose(image[8:24, 4:28, :3], 0.8 / np.sqrt(1 + 1.5 ** 2 / 4), atol=1e-5)
+    toward = S.Light(type="sun", direction=-np.array([-0.75, 0.0, 1.0]) / np.sqrt(1 + 0.75 ** 2))
+    image = render(make_scene([_quad(material)], [toward], width=32, height=32, camera=_ortho_camera()))
+    assert np.allclose(image[8:24, 4:28, :3], 0.8, atol=1e-5)  # light along the tilted normal

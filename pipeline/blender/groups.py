@@ -16,6 +16,7 @@ from types import SimpleNamespace
 
 from .. import models
 from ..models import MODEL_TERMS, Terms
+from ..raster.shade import BUMP_FILTER_WIDTH
 from ..texture.maps import coverage, equirect
 from .nodeops import COLUMN, NodeOps, get_or_create
 
@@ -103,6 +104,7 @@ MAP_INPUTS = {"diffuse": ("Diffuse Map", ("ambient", "diffuse")), "specular": ("
               "gloss": ("Gloss Map", ("shininess",))}
 ENVIRONMENT_INPUT = "Environment Map"
 NORMAL_INPUT = "Normal Map"
+BUMP_INPUT, BUMP_DISTANCE = "Bump Map", "Bump Distance"
 LIGHT_MAP_INPUTS = {"multiply": "Light Map ×", "add": "Light Map +"}  # the baked light, by its blend
 MATERIAL_SOCKETS = [
     (label, "INPUT", kind, {"default_value": (d,) * 3 + (1.0,), "description": tip} if kind == "NodeSocketColor"
@@ -115,6 +117,10 @@ MATERIAL_SOCKETS = [
                                                       "description": "E(R): adds p_s·E, the environment in the mirror direction (§9.3)"}),
     (NORMAL_INPUT, "INPUT", "NodeSocketColor", {"default_value": (0.5, 0.5, 1.0, 1.0), "hide_value": True,
                                                  "description": "A tangent-space normal map tilting N (§9.2), in Phong shading"}),
+    (BUMP_INPUT, "INPUT", "NodeSocketColor", {"default_value": (0.0, 0.0, 0.0, 1.0), "hide_value": True,
+                                              "description": "A height map (mean RGB) tilting N (§9.2), in Phong shading"}),
+    (BUMP_DISTANCE, "INPUT", "NodeSocketFloat", {"default_value": 1.0, "min_value": 0.0, "max_value": 1000.0,
+                                                 "description": "d: the distance one unit of the bump map stands for"}),
     *[(label, "INPUT", "NodeSocketColor", {"default_value": (float(blend == "multiply"),) * 3 + (1.0,), "hide_value": True,
                                            "description": f"A light map {blend + 'ing' if blend == 'add' else 'multiplying'} the result (§9.2)"})
       for blend, label in LIGHT_MAP_INPUTS.items()],
@@ -131,10 +137,15 @@ def _ops(tree, node_groups, geometry=False):
     return NodeOps(tree, node_groups, names)
 
 
-def material_group(node_groups, model, terms, law, lights, normal_mapped=False):
-    """The shader group of a material with this model; `lights` is ((name, kind), …). A
-    normal-mapped variant tilts the shading normal with Blender's Normal Map node (tangent space,
-    Blender's tangents of the UV map "UVMap"), as the NumPy engine does."""
+def tilts(node):
+    """Which of a material node's normal-tilting maps are linked: the group variant it needs."""
+    return {"normal_mapped": node.inputs[NORMAL_INPUT].is_linked, "bump_mapped": node.inputs[BUMP_INPUT].is_linked}
+
+
+def material_group(node_groups, model, terms, law, lights, normal_mapped=False, bump_mapped=False):
+    """The shader group of a material with this model; `lights` is ((name, kind), …). Variants
+    tilt the shading normal with Blender's Normal Map node (tangent space, Blender's tangents of
+    the UV map "UVMap") and / or its Bump node, as the NumPy engine does."""
     lights = _lit(terms, lights)
 
     def build(tree):
@@ -145,6 +156,10 @@ def material_group(node_groups, model, terms, law, lights, normal_mapped=False):
         if normal_mapped:
             normal = o.node("ShaderNodeNormalMap", [("Color", given[NORMAL_INPUT])], space="TANGENT",
                             uv_map="UVMap").outputs["Normal"]
+        if bump_mapped:
+            normal = o.node("ShaderNodeBump", [("Strength", 1.0), ("Distance", given[BUMP_DISTANCE]),
+                                               ("Filter Width", BUMP_FILTER_WIDTH), ("Height", coverage(o, given[BUMP_INPUT])),
+                                               ("Normal", normal)]).outputs["Normal"]
         material = SimpleNamespace(**{field: given[label] for field, label, *_ in MATERIAL_INPUTS})
         for label, fields in MAP_INPUTS.values():
             for field in fields:
@@ -171,9 +186,10 @@ def material_group(node_groups, model, terms, law, lights, normal_mapped=False):
                                             (2, emission.outputs[0])])
         o.node("NodeGroupOutput", [(0, mix.outputs[0])]).is_active_output = True
 
-    name = model_group_name(model, terms, law) + (" · normal map" if normal_mapped else "")
-    tree = get_or_create(node_groups, name, "ShaderNodeTree", repr((model, terms_code(terms), law, lights, normal_mapped)),
-                         MATERIAL_SOCKETS, build)
+    name = model_group_name(model, terms, law) + (" · normal map" if normal_mapped else "") + (
+        " · bump map" if bump_mapped else "")
+    key = repr((model, terms_code(terms), law, lights, normal_mapped, bump_mapped))
+    tree = get_or_create(node_groups, name, "ShaderNodeTree", key, MATERIAL_SOCKETS, build)
     tree["ombrage_model"], tree["ombrage_terms"], tree["ombrage_law"] = model, terms_code(terms), law
     return tree
 

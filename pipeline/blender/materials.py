@@ -8,7 +8,7 @@ from ..models import MODEL_TERMS
 from ..scene import Material
 from .extract import material_from_blender, material_values, material_variant, ombrage_node, scene_lights
 from . import textures
-from .groups import MATERIAL_INPUTS, NORMAL_INPUT, material_group
+from .groups import MATERIAL_INPUTS, NORMAL_INPUT, material_group, tilts
 
 NODE_NAME = "Ombrage"
 
@@ -48,9 +48,9 @@ def set_model(node, model, terms=None, law=None, scene=None):
     terms = terms if terms is not None else MODEL_TERMS[model]
     law = law or _default_law(model)
     kept = material_values(node) if node.node_tree is not None else None
-    mapped = NORMAL_INPUT in node.inputs and node.inputs[NORMAL_INPUT].is_linked
+    variant = tilts(node) if NORMAL_INPUT in node.inputs else {}
     node.node_tree = material_group(bpy.data.node_groups, model, terms, law, scene_lights(scene or bpy.context.scene),
-                                    normal_mapped=mapped)
+                                    **variant)
     if kept is not None:
         set_values(node, Material(**kept))
 
@@ -69,7 +69,7 @@ def new_material(material, scene=None):
     for kind, texture_map in material.textures.items():
         if kind != "displacement":  # a modifier on the object (`displace.add_displacement`)
             textures.attach_map(bmat, node, kind, texture_map)
-    if "normal" in material.textures:  # the normal-mapped variant of the group
+    if {"normal", "bump"} & set(material.textures):  # the variant of the group that tilts N
         set_model(node, material.model, material.terms, material.law, scene)
     bmat.diffuse_color = (*np.asarray(material.diffuse, float), material.alpha)
     return bmat

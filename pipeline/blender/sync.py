@@ -18,7 +18,7 @@ from ..meshes.primitives import uv_sphere
 from ..ops import numpy_ops
 from .extract import (ambient_from_world, camera_from_object, light_from_object, material_values,
                       material_variant, ombrage_node, scene_light_objects, scene_lights, shading_modifier)
-from .groups import NORMAL_INPUT, material_group, shading_group
+from .groups import material_group, shading_group, tilts
 from .mesh import blender_mesh
 
 HALO_PREFIX = "Ombrage Halo · "
@@ -81,8 +81,7 @@ def _sync_materials(lights):
         node = ombrage_node(material)
         if node is None:
             continue
-        _set(node, "node_tree", material_group(groups, *material_variant(node), lights,
-                                               normal_mapped=node.inputs[NORMAL_INPUT].is_linked))
+        _set(node, "node_tree", material_group(groups, *material_variant(node), lights, **tilts(node)))
         see_through = material_values(node)["alpha"] < 1.0 or node.inputs["Alpha Map"].is_linked
         _set(material, "surface_render_method", "BLENDED" if see_through else "DITHERED")
 

@@ -18,12 +18,13 @@ import numpy as np
 from ..scene import TextureMap
 from ..texture import Sampler, Texture
 from ..texture.wrap import taps
-from .groups import ENVIRONMENT_INPUT, LIGHT_MAP_INPUTS, MAP_INPUTS, NORMAL_INPUT, reflection_uv_group
+from .groups import (BUMP_DISTANCE, BUMP_INPUT, ENVIRONMENT_INPUT, LIGHT_MAP_INPUTS, MAP_INPUTS, NORMAL_INPUT,
+                     reflection_uv_group)
 from .nodeops import NodeOps, get_or_create
 
 IMAGE_PREFIX = "Ombrage · "
 MAP_LABELS = {**{kind: label for kind, (label, _) in MAP_INPUTS.items()}, "environment": ENVIRONMENT_INPUT,
-              "normal": NORMAL_INPUT, "light": LIGHT_MAP_INPUTS["multiply"]}
+              "normal": NORMAL_INPUT, "bump": BUMP_INPUT, "light": LIGHT_MAP_INPUTS["multiply"]}
 
 
 def _label(kind, texture_map):
@@ -75,6 +76,8 @@ def attach_map(material, node, kind, texture_map):
     uv.location = (group.location.x - 200, group.location.y)
     tree.links.new(uv.outputs["UV"], group.inputs["UV"])
     tree.links.new(group.outputs["Color"], node.inputs[_label(kind, texture_map)])
+    if kind == "bump":
+        node.inputs[BUMP_DISTANCE].default_value = texture_map.strength
 
 
 def read_map(node, kind, cache):
@@ -94,7 +97,9 @@ def read_map(node, kind, cache):
         pixels = np.empty(w * h * 4, np.float32)
         image.pixels.foreach_get(pixels)
         cache[image.name] = Texture(pixels.reshape(h, w, 4), name=image.get("ombrage_texture", image.name))
-    return TextureMap(cache[image.name], Sampler(**json.loads(source["ombrage_sampler"])), blend=blend or "multiply")
+    strength = node.inputs[BUMP_DISTANCE].default_value if kind == "bump" else 1.0
+    return TextureMap(cache[image.name], Sampler(**json.loads(source["ombrage_sampler"])), blend=blend or "multiply",
+                      strength=strength)
 
 
 def _texel(o, image, centre):

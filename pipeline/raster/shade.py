@@ -16,7 +16,7 @@ from ..scene import SHADING_MODES
 from ..texture import sample
 from ..texture.maps import coverage, cube_face, equirect
 from ..texture.texture import CubeMap
-from ..texture.sample import level_view, sample_level
+from ..texture.sample import level_gradient, level_view, sample_level
 from .camera import view_vectors
 
 FLAT, GOURAUD, PHONG = (SHADING_MODES.index(m) for m in ("flat", "gouraud", "phong"))
@@ -33,15 +33,17 @@ def _unit(v):
     return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
 
 
-def _lit(scene, soup, m, terms, tri, bary, material=None, normal_map=None, dbary=None):
+def _lit(scene, soup, m, terms, tri, bary, material=None, normal_map=None, dbary=None, bump_map=None):
     """The terms `terms` of material entry m (or `material`, its values per sample) at the
-    samples, per the object's shading mode (with a normal map's tilt, in Phong shading)."""
+    samples, per the object's shading mode (with a normal or bump map's tilt, in Phong shading)."""
     material, mode = material or soup.materials[m], soup.material_shading[m]
     if mode == PHONG:
         P = np.einsum("ni,nik->nk", bary, soup.positions[tri])
         N = _unit(np.einsum("ni,nik->nk", bary, soup.corner_normals[tri]))
         if normal_map is not None:
             N = _mapped_normal(soup, normal_map, tri, bary, dbary, N)
+        if bump_map is not None:
+            N = _bumped_normal(soup, bump_map, tri, bary, dbary, N)
         return _illuminate(scene, material, terms, P, N)
     # Flat and Gouraud light each triangle that is seen once, then spread the result.
     seen, index = np.unique(tri, return_inverse=True)
@@ -79,7 +81,7 @@ def _shade_material(scene, soup, m, tri, bary, dbary):
     color = np.zeros((len(tri), 3))
     for name, group in groups.items():
         part = _lit(scene, soup, m, Terms(**{t: t in group for t in Terms.__dataclass_fields__}), tri, bary, material,
-                    maps.get("normal"), dbary)
+                    maps.get("normal"), dbary, maps.get("bump"))
         color += part if name is None else texture_color(maps[name], soup.uvs[tri], bary, dbary) * part
     if "environment" in maps and terms.specular:
         color += _environment(scene, soup, m, tri, bary, dbary)
@@ -98,6 +100,30 @@ def _mapped_normal(soup, normal_map, tri, bary, dbary, N):
     T, sign = frame[:, :3], np.sign(frame[:, 3:])
     B = sign * np.cross(N, T)
     return _unit(c[:, :1] * T + c[:, 1:2] * B + c[:, 2:3] * N)
+
+
+# Blender's Bump node differences the height over this fraction of a pixel; small, so that it
+# takes the derivative the NumPy engine computes (away from texel edges both agree to first order).
+BUMP_FILTER_WIDTH = 0.01
+
+
+def _bumped_normal(soup, bump_map, tri, bary, dbary, N):
+    """§9.2 bump map (height h = mean RGB, LINEAR), as Blender's Bump node: with the pixel's
+    footprint dP/dx, dP/dy, R_x = dP/dy × N, R_y = N × dP/dx, det = dP/dx · R_x and
+    N′ = normalize(|det|·N − d·sign(det)·(∂h/∂x·R_x + ∂h/∂y·R_y)), d the map's strength; the
+    result only depends on the surface gradient of h, whatever the footprint's axes."""
+    corner_uv, corners = soup.uvs[tri], soup.positions[tri]
+    uv = np.einsum("ni,nik->nk", bary, corner_uv)
+    slopes = level_gradient(bump_map.texture.levels[0], uv, bump_map.sampler)
+    dh_du, dh_dv = (coverage(numpy_ops, g[:, :3] if g.shape[1] >= 3 else np.repeat(g[:, :1], 3, 1)) for g in slopes)
+    duv_dx, duv_dy = (np.einsum("ni,nik->nk", d, corner_uv) for d in dbary)
+    dP_dx, dP_dy = (np.einsum("ni,nik->nk", d, corners) for d in dbary)
+    R_x, R_y = np.cross(dP_dy, N), np.cross(N, dP_dx)
+    det = np.einsum("nk,nk->n", dP_dx, R_x)
+    dh_dx = dh_du * duv_dx[:, 0] + dh_dv * duv_dx[:, 1]
+    dh_dy = dh_du * duv_dy[:, 0] + dh_dv * duv_dy[:, 1]
+    gradient = dh_dx[:, None] * R_x + dh_dy[:, None] * R_y
+    return _unit(np.abs(det)[:, None] * N - (bump_map.strength * np.sign(det))[:, None] * gradient)
 
 
 def _environment(scene, soup, m, tri, bary, dbary):

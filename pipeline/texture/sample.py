@@ -35,6 +35,22 @@ def sample_level(level, uv, linear, sampler):
     return out
 
 
+def level_gradient(level, uv, sampler):
+    """The LINEAR lookup's derivatives along u and v, (n, C) each, in one level: the slopes of the
+    bilinear blend (d(1 − α)/du = −w and dα/du = w)."""
+    h, w = level.shape[:2]
+    across = taps(numpy_ops, uv[:, 0], w, True, sampler.wrap_s)
+    up = taps(numpy_ops, uv[:, 1], h, True, sampler.wrap_t)
+    slope = (-1.0, 1.0)
+    du = dv = 0.0
+    for (j, b), sb in zip(up, slope):
+        for (i, a), sa in zip(across, slope):
+            texel = level[j.astype(np.int64), i.astype(np.int64)]
+            du = du + np.asarray(sa * w * b, np.float32)[..., None] * texel
+            dv = dv + np.asarray(a * sb * h, np.float32)[..., None] * texel
+    return du, dv
+
+
 def level_of_detail(texture, sampler, duv_dx, duv_dy):
     """λ after the bias and the clamp."""
     return np.clip(lod(texture, duv_dx, duv_dy) + sampler.lod_bias, sampler.min_lod, sampler.max_lod)
