@@ -111,6 +111,7 @@ class OMBRAGE_OT_build_mip_levels(bpy.types.Operator):
     mode: EnumProperty(name="Level", items=[("AUTO", "Automatic", "From the view distance and the texel density"),
                                             ("SLIDER", "Slider", "A fixed level of detail λ")], default="AUTO")
     level: FloatProperty(name="λ", default=0.0, min=-4.0, max=16.0, description="Level of detail for the slider")
+    show_levels: BoolProperty(name="Show Levels", description="Tint by the MIP level read, blended for *_MIPMAP_LINEAR")
 
     @classmethod
     def poll(cls, context):
@@ -132,7 +133,8 @@ class OMBRAGE_OT_build_mip_levels(bpy.types.Operator):
             m = np.array(obj.matrix_world)
             corners = mesh.positions[mesh.triangles] @ m[:3, :3].T + m[:3, 3]
             density = texels_per_unit(corners, mesh.uvs, *texture_map.texture.size)
-        use_mip_levels(material, self.kind, level=self.level if self.mode == "SLIDER" else None, texels_per_unit=density)
+        use_mip_levels(material, self.kind, level=self.level if self.mode == "SLIDER" else None, texels_per_unit=density,
+                       show_levels=self.show_levels)
         levels = len(texture_map.texture.levels)
         self.report({"INFO"}, f"'{material.name}': {levels} levels" + (f", {density:.1f} texels per unit" if density else ""))
         return {"FINISHED"}

@@ -311,3 +311,20 @@ def test_bump_map_matches():
     bscene = blender_scene(model)
     images = {"numpy": render(model), "cycles": engine_image(bscene, "cycles"), "eevee": engine_image(bscene, "eevee")}
     assert_equal("bump map", images)
+
+
+def test_level_view_in_blender_matches_the_numpy_level_view():
+    """Tinted by level at a fixed λ = 1.25 (LINEAR_MIPMAP_LINEAR): ¾ of level 1's colour, ¼ of level 2's."""
+    from ombrage.pipeline.blender.mipmaps import use_mip_levels
+    from ombrage.pipeline.raster import render
+    from ombrage.pipeline.texture.sample import LEVEL_COLORS
+
+    camera = S.Camera(matrix=look_at(np.array([0.0, -3.0, 0.0]), np.zeros(3), np.array([0.0, 0, 1])), fov=np.radians(40))
+    sampler = Sampler(min_filter="linear_mipmap_linear", min_lod=1.25, max_lod=1.25)
+    model = _mip_quad_scene(sampler, camera)
+    model.objects[0].materials[0].textures["diffuse"].show_levels = True
+    bscene = blender_scene(model)
+    use_mip_levels(bpy.data.materials["mip"], "diffuse", level=1.25, show_levels=True)
+    images = {"numpy": render(model), "cycles": engine_image(bscene, "cycles")}
+    assert np.allclose(images["numpy"][48, 48, :3], 0.75 * LEVEL_COLORS[1] + 0.25 * LEVEL_COLORS[2], atol=1e-5)
+    assert_equal("MIP level view (slider)", images, pairs=(("numpy", "cycles"),))

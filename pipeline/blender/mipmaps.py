@@ -6,7 +6,7 @@ automatic λ ignores the surface's tilt."""
 import bpy
 
 from ..texture import Texture
-from ..texture.sample import level_weight
+from ..texture.sample import LEVEL_COLORS, level_weight
 from .nodeops import NodeOps, get_or_create, is_socket
 from .textures import IMAGE_PREFIX, LIGHT_MAP_INPUTS, MAP_LABELS, lookup, blender_image, read_map, sampler_code
 
@@ -17,9 +17,10 @@ def level_images(texture):
                                        for k, level in enumerate(texture.levels[1:], 1)]
 
 
-def mip_texture_group(node_groups, images, sampler):
+def mip_texture_group(node_groups, images, sampler, show_levels=False):
     """Shader group "Ombrage MIP Texture · …": UV and the level of detail λ in, OpenGL's lookup out —
-    the mag filter on level 0 for λ ≤ 0, else the min filter over the levels `level_weight` picks."""
+    the mag filter on level 0 for λ ≤ 0, else the min filter over the levels `level_weight` picks.
+    With `show_levels`, each level's LEVEL_COLORS instead of its texels (the level view)."""
     n = len(images)
 
     def build(tree):
@@ -28,22 +29,27 @@ def mip_texture_group(node_groups, images, sampler):
         split = o.node("ShaderNodeSeparateXYZ", [(0, given["UV"])]).outputs
         lam = given["Level"]
         minified = o.greater(lam, 0.0)
-        color = o.scale(lookup(o, images[0], split[0], split[1], sampler.mag_filter == "linear", sampler),
-                        o.sub(1.0, minified))
+
+        def read(k, linear):
+            if show_levels:
+                return tuple(float(c) for c in LEVEL_COLORS[min(k, len(LEVEL_COLORS) - 1)])
+            return lookup(o, images[k], split[0], split[1], linear, sampler)
+
+        color = o.scale(read(0, sampler.mag_filter == "linear"), o.sub(1.0, minified))
         linear = sampler.min_filter.startswith("linear")
-        for k, image in enumerate(images):
+        for k in range(n):
             weight = level_weight(o, lam, k, n, sampler.min_filter)
             if not is_socket(weight) and weight == 0.0:
                 continue
-            color = o.vadd(color, o.scale(lookup(o, image, split[0], split[1], linear, sampler), o.mul(weight, minified)))
+            color = o.vadd(color, o.scale(read(k, linear), o.mul(weight, minified)))
         o.node("NodeGroupOutput", [(0, color)]).is_active_output = True
 
-    code = f"{sampler_code(sampler)}/{sampler.min_filter}"
+    code = f"{sampler_code(sampler)}/{sampler.min_filter}" + ("/levels" if show_levels else "")
     name = f"Ombrage MIP Texture · {images[0].name[len(IMAGE_PREFIX):]} · {code}"
     sockets = [("UV", "INPUT", "NodeSocketVector", {}), ("Level", "INPUT", "NodeSocketFloat", {}),
                ("Color", "OUTPUT", "NodeSocketColor", {})]
     tree = get_or_create(node_groups, name, "ShaderNodeTree", repr(([i.name for i in images], code)), sockets, build)
-    tree["ombrage_image"], tree["ombrage_sampler"] = images[0].name, code
+    tree["ombrage_image"], tree["ombrage_sampler"], tree["ombrage_show_levels"] = images[0].name, code, show_levels
     return tree
 
 
@@ -67,9 +73,10 @@ def auto_level_group(node_groups):
     return get_or_create(node_groups, "Ombrage MIP Level", "ShaderNodeTree", "", sockets, build)
 
 
-def use_mip_levels(material, kind, level=None, texels_per_unit=None):
+def use_mip_levels(material, kind, level=None, texels_per_unit=None, show_levels=False):
     """Switch a material's `kind` map to its MIP levels, at a fixed λ (`level`, a slider) or
-    automatically (`texels_per_unit` of the object's UV map); returns the level node."""
+    automatically (`texels_per_unit` of the object's UV map), tinted by level if `show_levels`;
+    returns the level node."""
     node = next(n for n in material.node_tree.nodes if n.bl_idname == "ShaderNodeGroup" and n.node_tree is not None
                 and "ombrage_model" in n.node_tree)
     labels = LIGHT_MAP_INPUTS.values() if kind == "light" else [MAP_LABELS[kind]]
@@ -78,7 +85,8 @@ def use_mip_levels(material, kind, level=None, texels_per_unit=None):
     tree = material.node_tree
     uv_link = source.inputs["UV"].links[0].from_socket
     targets = [link.to_socket for link in source.outputs["Color"].links]
-    source.node_tree = mip_texture_group(bpy.data.node_groups, level_images(texture_map.texture), texture_map.sampler)
+    source.node_tree = mip_texture_group(bpy.data.node_groups, level_images(texture_map.texture), texture_map.sampler,
+                                         show_levels)
     tree.links.new(uv_link, source.inputs["UV"])  # a new group drops the node's links: restore them
     for socket in targets:
         tree.links.new(source.outputs["Color"], socket)

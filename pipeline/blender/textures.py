@@ -99,7 +99,7 @@ def read_map(node, kind, cache):
         cache[image.name] = Texture(pixels.reshape(h, w, 4), name=image.get("ombrage_texture", image.name))
     strength = node.inputs[BUMP_DISTANCE].default_value if kind == "bump" else 1.0
     return TextureMap(cache[image.name], Sampler(**json.loads(source["ombrage_sampler"])), blend=blend or "multiply",
-                      strength=strength)
+                      strength=strength, show_levels=bool(tree.get("ombrage_show_levels", False)))
 
 
 def _texel(o, image, centre):
