@@ -328,3 +328,26 @@ def test_level_view_in_blender_matches_the_numpy_level_view():
     images = {"numpy": render(model), "cycles": engine_image(bscene, "cycles")}
     assert np.allclose(images["numpy"][48, 48, :3], 0.75 * LEVEL_COLORS[1] + 0.25 * LEVEL_COLORS[2], atol=1e-5)
     assert_equal("MIP level view (slider)", images, pairs=(("numpy", "cycles"),))
+
+
+def test_cube_map_environment_resampled_for_blender():
+    """Blender has no cube map: the build resamples it to an equirectangular image, which the NumPy
+    engine reading the Blender scene and Cycles then share exactly; the NumPy engine's direct cube
+    lookups differ only by that resampling (measured)."""
+    from ombrage.pipeline.raster import render
+    from ombrage.pipeline.texture.images import load_texture
+
+    ball = primitives.uv_sphere(48, 24, radius=1.2)
+    chrome = S.Material(name="cube chrome", model="phong", ambient=np.zeros(3), diffuse=np.full(3, 0.1),
+                        specular=np.full(3, 0.8), shininess=40.0,
+                        textures={"environment": S.TextureMap(load_texture("builtin:cube_axes"),
+                                                              Sampler(mag_filter="linear", min_filter="linear"))})
+    model = S.Scene(render=S.RenderSettings(120, 90, np.zeros(3), transparent=True),
+                    camera=S.Camera(matrix=look_at(np.array([0.0, -4.0, 0.5]), np.zeros(3), np.array([0.0, 0, 1])),
+                                    fov=np.radians(50)),
+                    lights=[S.Light(name="key", type="point", position=np.array([-2.0, -4.0, 3.0]))],
+                    objects=[S.Object("ball", ball, materials=[chrome])])
+    bscene = blender_scene(model)
+    images = {e: engine_image(bscene, e) for e in ("numpy", "cycles")}
+    assert_equal("cube map (resampled) environment", images, pairs=(("numpy", "cycles"),))
+    RESULTS.append(("cube map environment", "numpy cube/cycles (not asserted)", compare(render(model), images["cycles"])))

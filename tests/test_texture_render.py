@@ -295,3 +295,23 @@ def test_bump_map_tilts_by_the_surface_gradient_of_height():
     toward = S.Light(type="sun", direction=-np.array([-0.75, 0.0, 1.0]) / np.sqrt(1 + 0.75 ** 2))
     image = render(make_scene([_quad(material)], [toward], width=32, height=32, camera=_ortho_camera()))
     assert np.allclose(image[8:24, 4:28, :3], 0.8, atol=1e-5)  # light along the tilted normal
+
+
+def test_equirect_direction_inverts_equirect_and_cube_resampling_keeps_faces():
+    from ombrage.pipeline.ops import numpy_ops
+    from ombrage.pipeline.texture.images import load_texture
+    from ombrage.pipeline.texture.maps import equirect, equirect_direction
+    from ombrage.pipeline.texture.texture import cube_to_equirect
+
+    rng = np.random.default_rng(2)
+    u, v = rng.random(100), rng.random(100) * 0.98 + 0.01
+    d = equirect_direction(u, v)
+    assert np.allclose(np.linalg.norm(d, axis=1), 1.0)
+    assert np.allclose(np.stack(equirect(numpy_ops, d.T), -1), np.stack([u, v], -1))
+    flat = cube_to_equirect(load_texture("builtin:cube_axes"), width=64)
+    assert flat.pixels.shape == (32, 64, 3)
+    # looking up (the top row) is face +Z, blue (or its white quadrant); along −Y at the horizon
+    # (u = ¼) face −Y, green; along −X (u = ½) face −X, red
+    top = flat.pixels[31]
+    assert np.all(top[:, 2] >= top[:, :2].max(1) - 1e-6)
+    assert flat.pixels[15, 16].argmax() == 1 and flat.pixels[15, 32].argmax() == 0

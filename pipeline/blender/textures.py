@@ -17,6 +17,7 @@ import numpy as np
 
 from ..scene import TextureMap
 from ..texture import Sampler, Texture
+from ..texture.texture import CubeMap, cube_to_equirect
 from ..texture.wrap import taps
 from .groups import (BUMP_DISTANCE, BUMP_INPUT, ENVIRONMENT_INPUT, LIGHT_MAP_INPUTS, MAP_INPUTS, NORMAL_INPUT,
                      reflection_uv_group)
@@ -59,9 +60,8 @@ def attach_map(material, node, kind, texture_map):
     if kind not in MAP_LABELS:
         raise ValueError(f"material '{material.name}': textures.{kind}: not available in Blender yet "
                          f"(Blender materials take {', '.join(MAP_LABELS)} maps)")
-    if not hasattr(texture_map.texture, "levels"):
-        raise ValueError(f"material '{material.name}': textures.{kind}: cube maps render in the NumPy engine "
-                         "only (Blender has no cube map node): use an equirectangular image")
+    if isinstance(texture_map.texture, CubeMap):  # Blender has no cube-map lookup: resample it once
+        texture_map = dataclasses.replace(texture_map, texture=cube_to_equirect(texture_map.texture))
     tree = material.node_tree
     group = tree.nodes.new("ShaderNodeGroup")
     group.node_tree = texture_group(bpy.data.node_groups, blender_image(texture_map.texture), texture_map.sampler)

@@ -20,6 +20,12 @@ def equirect(o, d):
     return u, v
 
 
+def equirect_direction(u, v):
+    """The unit direction an equirectangular (u, v) looks along: the inverse of `equirect`."""
+    theta, phi = (np.asarray(u) - 0.5) * 2 * pi, (np.asarray(v) - 0.5) * pi
+    return np.stack([-np.cos(theta) * np.cos(phi), np.sin(theta) * np.cos(phi), np.sin(phi)], -1)
+
+
 # OpenGL 4.6 table 8.19: per major axis (face), the (sc, tc) components and their signs.
 _CUBE = ((2, -1, 1, -1), (2, 1, 1, -1), (0, 1, 2, 1), (0, 1, 2, -1), (0, 1, 1, -1), (0, -1, 1, -1))
 

@@ -62,3 +62,23 @@ class CubeMap:
 
     faces: tuple
     name: str = "cube map"
+
+
+def cube_to_equirect(cube, width=None):
+    """An equirectangular Texture resampled (LINEAR, at texel centres) from a cube map, width × width/2
+    (default: four faces across), for renderers without cube maps."""
+    from .maps import cube_face, equirect_direction
+    from .sample import sample_level
+
+    size = cube.faces[0].pixels.shape[1]
+    width = width or 4 * size
+    t = (np.arange(width // 2) + 0.5) / (width // 2)
+    s = (np.arange(width) + 0.5) / width
+    u, v = np.meshgrid(s, t)
+    face, st = cube_face(equirect_direction(u.ravel(), v.ravel()))
+    out = np.zeros((len(face), cube.faces[0].pixels.shape[2]), np.float32)
+    clamp = Sampler(wrap_s="clamp_to_edge", wrap_t="clamp_to_edge")
+    for f in np.unique(face):
+        at = face == f
+        out[at] = sample_level(cube.faces[f].levels[0], st[at], True, clamp)
+    return Texture(out.reshape(width // 2, width, -1), name=f"{cube.name} (equirectangular)")
