@@ -3,12 +3,14 @@ write a new UV map by default, work on the selected faces in Edit Mode and on th
 Object Mode, are undoable, and report the distortion of what they wrote."""
 
 import bpy
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
+import numpy as np
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty, StringProperty
 
 from ..pipeline.blender.uvmaps import UVMapError, project_mesh, unwrap_mesh
 from ..pipeline.uv.unwrap import UnwrapError
 
-AXIS_ITEMS = [(a, a.upper(), f"Project around / along the {a.upper()} axis") for a in "xyz"]
+AXIS_ITEMS = [(a, a.upper(), f"Project around / along the {a.upper()} axis") for a in "xyz"] + [
+    ("view", "View", "Along the 3D view's direction (the scene camera's when there is no 3D view)")]
 
 
 def _report(op, obj, layer, d, extra=""):
@@ -56,9 +58,23 @@ class OMBRAGE_OT_uv_project(_MeshOperator, bpy.types.Operator):
     axis: EnumProperty(name="Axis", items=AXIS_ITEMS, default="z")
     space: EnumProperty(name="Space", items=[("OBJECT", "Object", "Around the object's origin and axes"),
                                              ("WORLD", "World", "Around the world origin and axes")], default="OBJECT")
+    center: FloatVectorProperty(name="Centre", size=3, subtype="TRANSLATION",
+                                description="The projection's centre, in the chosen space")
+    radius: FloatProperty(name="Radius", default=0.0, min=0.0, subtype="DISTANCE",
+                          description="Cylindrical: v = height/(2π·radius), keeping the aspect (0: fit the bounds)")
 
     def apply(self, obj, selected_only, context):
-        layer, d = project_mesh(obj, self.projection, self.axis, self.space, selected_only, self.uv_map or None)
+        view = None
+        if self.axis == "view":
+            region = getattr(getattr(context, "space_data", None), "region_3d", None)
+            if region is not None:
+                view = np.array(region.view_rotation.to_matrix())
+            elif context.scene.camera is not None:
+                view = np.array(context.scene.camera.matrix_world.to_3x3().normalized())
+            else:
+                raise UVMapError(f"object '{obj.name}': no 3D view or scene camera to project along")
+        layer, d = project_mesh(obj, self.projection, self.axis, self.space, selected_only, self.uv_map or None,
+                                tuple(self.center), self.radius, view)
         _report(self, obj, layer, d)
 
 

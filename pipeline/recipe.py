@@ -15,7 +15,7 @@ from .meshes.primitives import PRIMITIVES
 from .models import MODEL_TERMS, Terms
 from .texture import Sampler
 from .texture.images import load_texture
-from .uv.project import AXES, PROJECTIONS, project
+from .uv.project import AXIS_CHOICES, PROJECTIONS, project
 from .uv.unwrap import UnwrapError, unwrap
 
 
@@ -78,7 +78,7 @@ SCHEMA = {
                 "spot_exponent": _number, "halo": HALO}],
     "objects": [{"name": _string, "mesh": _string, **MESH_OPTIONS, "location": VEC3, "rotation": VEC3,
                  "scale": VEC3, "shading": _string, "interpolation": _string, "uv": _string, "uv_axis": _string,
-                 "uv_scale": VEC2,
+                 "uv_scale": VEC2, "uv_center": VEC3, "uv_radius": _number,
                  "material": MATERIAL,
                  "materials": [MATERIAL]}],
 }
@@ -232,15 +232,19 @@ class _Builder:
         if projection not in ("mesh", "xatlas") + PROJECTIONS:
             self.fail(f"{where}.uv", f"{projection!r} is not one of mesh, xatlas, {', '.join(PROJECTIONS)}")
         axis = d.get("uv_axis", "z")
-        if axis not in AXES:
-            self.fail(f"{where}.uv_axis", f"{axis!r} is not one of {', '.join(AXES)}")
+        if axis not in AXIS_CHOICES:
+            self.fail(f"{where}.uv_axis", f"{axis!r} is not one of {', '.join(AXIS_CHOICES)}")
         if projection == "xatlas":
             try:
                 mesh.uvs = unwrap(mesh)[0]
             except UnwrapError as e:
                 self.fail(f"{where}.uv", str(e))
         elif projection != "mesh":
-            mesh.uvs = project(projection, mesh.positions, mesh.triangles, axis)
+            matrix = _transform(d.get("location", np.zeros(3)), d.get("rotation", np.zeros(3)), d.get("scale", np.ones(3)))
+            # along the view: the camera's rotation taken into the object's space
+            view = np.linalg.inv(matrix[:3, :3]) @ self.camera_matrix[:3, :3] if axis == "view" else None
+            mesh.uvs = project(projection, mesh.positions, mesh.triangles, axis, center=d.get("uv_center", np.zeros(3)),
+                               radius=d.get("uv_radius", 0.0), view=view)
         if "uv_scale" in d:
             if mesh.uvs is None:
                 self.fail(f"{where}.uv_scale", "the mesh has no texture coordinates to scale (set uv)")
@@ -256,7 +260,9 @@ class _Builder:
                                   background=r.get("background", np.full(3, 0.05)),
                                   supersample=r.get("supersample", 1), transparent=r.get("transparent", False))
         a = data.get("ambient", {})
-        return S.Scene(render=render, camera=self.camera(data.get("camera", {})),
+        camera = self.camera(data.get("camera", {}))
+        self.camera_matrix = camera.matrix  # for projections along the view
+        return S.Scene(render=render, camera=camera,
                        ambient=S.Ambient(color=a.get("color", np.ones(3)), intensity=a.get("intensity", 0.0)),
                        lights=[self.light(i, d) for i, d in enumerate(data.get("lights", []))],
                        objects=[self.object(i, d) for i, d in enumerate(data.get("objects", []))])

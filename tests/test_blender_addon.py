@@ -306,3 +306,18 @@ def test_build_mip_levels_operator_switches_the_map_to_its_pyramid(extension):
     level = next(n for n in tree.nodes if getattr(n, "node_tree", None) is not None and n.node_tree.name == "Ombrage MIP Level")
     assert level.inputs["Texels per Unit"].default_value == pytest.approx(16.0)  # 32 texels over 2 units
     assert len([i for i in bpy.data.images if i.name.startswith("Ombrage · op")]) == 6  # 32, 16, 8, 4, 2, 1
+
+
+def test_uv_projection_along_the_camera_view(extension):
+    """Axis "view" without a 3D view uses the scene camera: a camera looking straight down −Z maps
+    a flat plane exactly as a planar projection along Z."""
+    bscene = fresh()
+    camera = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    camera.location = (0.0, 0.0, 5.0)
+    bscene.collection.objects.link(camera)
+    bscene.camera = camera
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=4, y_subdivisions=3, size=2.0)
+    obj = bpy.context.object
+    assert bpy.ops.ombrage.uv_project(projection="planar", axis="view", uv_map="view") == {"FINISHED"}
+    assert bpy.ops.ombrage.uv_project(projection="planar", axis="z", uv_map="top") == {"FINISHED"}
+    assert np.allclose(_uv(obj, "view"), _uv(obj, "top"), atol=1e-6)

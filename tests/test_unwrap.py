@@ -30,8 +30,7 @@ def test_unwrap_maps_every_corner_without_overlap(mesh):
     assert uvs.min() >= 0.0 and uvs.max() <= 1.0
     assert _overlapping_pixels(uvs) == 0
     assert report.charts >= 1 and 0.3 < report.utilization <= 1.0
-    planar_quads = mesh is not TEAPOT
-    assert report.split_polygons == 0 if planar_quads else report.split_polygons <= 0.01 * (mesh.polygons.max() + 1)
+    assert report.split_polygons == 0  # every polygon corner has one UV
 
 
 def test_degenerate_faces_take_their_vertices_uvs_and_limits_are_enforced():

@@ -59,3 +59,23 @@ def test_pole_corners_take_the_mean_u_of_their_face():
     for f in faces:
         others = uv[f, ~pole[f], 0]
         assert np.allclose(uv[f, pole[f], 0], others.mean())
+
+
+def test_centre_radius_and_view_options():
+    offset = np.array([3.0, -2.0, 1.0])
+    sphere = primitives.uv_sphere(16, 8)
+    at_origin = project("spherical", sphere.positions, sphere.triangles)
+    moved = project("spherical", sphere.positions + offset, sphere.triangles, center=offset)
+    du = np.mod(moved[..., 0] - at_origin[..., 0] + 0.5, 1.0) - 0.5  # the seam may fall either side after rounding
+    assert np.allclose(du, 0.0, atol=1e-9) and np.allclose(moved[..., 1], at_origin[..., 1])
+    tall = primitives.cylinder(24, radius=1.0, depth=2 * np.pi)  # unrolled: 2π around, 2π high
+    uv = project("cylindrical", tall.positions, tall.triangles, radius=1.0)
+    assert np.isclose(uv[..., 1].min(), 0.0) and np.isclose(uv[..., 1].max(), 1.0)
+    half = project("cylindrical", tall.positions, tall.triangles, radius=2.0)
+    assert np.isclose(half[..., 1].max(), 0.5)  # a wider cylinder: the same height is half its turn
+    # a camera looking down +Y (rotation: camera −Z = world +Y, camera +Y = world +Z)
+    view = np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]])
+    quad = primitives.plane(2.0)
+    quad.positions = quad.positions[:, [0, 2, 1]]  # into the XZ plane, facing the camera
+    along_view = project("planar", quad.positions, quad.triangles, "view", view=view)
+    assert np.allclose(along_view, project("planar", quad.positions, quad.triangles, "y"))

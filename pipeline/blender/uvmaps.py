@@ -65,19 +65,23 @@ def _distortion(me, layer, faces):
     return distortion(mesh, _get(layer.uv, "vector", 2, np.float32)[loops])
 
 
-def project_mesh(obj, kind, axis="z", space="OBJECT", selected_only=False, name=None):
+def project_mesh(obj, kind, axis="z", space="OBJECT", selected_only=False, name=None, center=(0.0, 0.0, 0.0),
+                 radius=0.0, view=None):
     """Project the object's mesh (object space, or world space with the object's matrix) with
-    one of the course's projections; returns (the UV map written, its Distortion)."""
+    one of the course's projections, around `center` (in that space); axis "view" projects along
+    `view`, the 3 × 3 world rotation of the camera or 3D view. Returns (the UV map, its Distortion)."""
     me = obj.data
     layer = target_layer(obj, name)
     loops, first, faces = _face_loops(me, selected_only)
     if not len(loops):
         raise UVMapError(f"object '{obj.name}': no faces selected to project")
     points = _get(me.vertices, "co", 3, np.float32).astype(float)[_get(me.loops, "vertex_index", 1, np.int64)[loops]]
+    m = np.array(obj.matrix_world)
     if space == "WORLD":
-        m = np.array(obj.matrix_world)
         points = points @ m[:3, :3].T + m[:3, 3]
-    _write(layer, loops, project_faces(kind, points, first, axis))
+    elif view is not None:
+        view = np.linalg.inv(m[:3, :3]) @ np.asarray(view, float)  # the view's axes in object space
+    _write(layer, loops, project_faces(kind, points, first, axis, center=center, radius=radius, view=view))
     return layer, _distortion(me, layer, faces)
 
 

@@ -15,6 +15,7 @@ import numpy as np
 AXES = {"x": (0, 1, 2), "y": (1, 0, 2), "z": (2, 0, 1)}  # axis, e1, e2 (e2 negated for z)
 SIGN_E2 = {"x": 1.0, "y": 1.0, "z": -1.0}
 PROJECTIONS = ("planar", "cylindrical", "spherical")
+AXIS_CHOICES = ("x", "y", "z", "view")
 
 
 def _frame(points, axis):
@@ -30,7 +31,7 @@ def _bounds01(x):
 PLANAR = {"x": (1, 2), "y": (0, 2), "z": (0, 1)}  # (u, v) coordinates when projecting along the axis
 
 
-def planar(points, starts, axis="z"):
+def planar(points, starts, axis="z", radius=0.0):
     """Drop `axis`, scale the other two to the corners' bounds: UVs in [0, 1]."""
     i, j = PLANAR[axis]
     return np.stack([_bounds01(points[:, i]), _bounds01(points[:, j])], -1)
@@ -53,15 +54,17 @@ def _fix_seam_and_poles(u, on_axis, starts):
     return np.where(on_axis, mean[face], u)
 
 
-def cylindrical(points, starts, axis="z"):
-    """u = θ/2π around `axis` (through the origin), v = height along it scaled to [0, 1]."""
+def cylindrical(points, starts, axis="z", radius=0.0):
+    """u = θ/2π around `axis` (through the origin), v = height along it scaled to [0, 1], or,
+    given the cylinder's `radius`, (h − h_min)/(2π·radius): the unrolled surface keeps its aspect."""
     h, e1, e2 = _frame(points, axis)
-    radius = np.hypot(e1, e2)
-    on_axis = radius <= 1e-9 * max(radius.max(initial=0.0), 1e-300)
-    return np.stack([_fix_seam_and_poles(_angle_u(e1, e2), on_axis, starts), _bounds01(h)], -1)
+    distance = np.hypot(e1, e2)
+    on_axis = distance <= 1e-9 * max(distance.max(initial=0.0), 1e-300)
+    v = (h - h.min(initial=np.inf)) / (2 * np.pi * radius) if radius > 0 else _bounds01(h)
+    return np.stack([_fix_seam_and_poles(_angle_u(e1, e2), on_axis, starts), v], -1)
 
 
-def spherical(points, starts, axis="z"):
+def spherical(points, starts, axis="z", radius=0.0):
     """u = θ/2π around `axis` (through the origin), v = φ/π + ½ with φ = asin(h/R) the latitude."""
     h, e1, e2 = _frame(points, axis)
     R = np.sqrt(h * h + e1 * e1 + e2 * e2)
@@ -73,13 +76,18 @@ def spherical(points, starts, axis="z"):
 PROJECT = {"planar": planar, "cylindrical": cylindrical, "spherical": spherical}
 
 
-def project_faces(kind, points, starts, axis="z"):
-    """UVs (N, 2) of N face corners at `points` (N, 3) (relative to the projection's centre),
-    the corners of face f starting at starts[f]: the seam and poles are handled per face."""
-    return PROJECT[kind](np.asarray(points, float), np.asarray(starts, np.int64), axis)
+def project_faces(kind, points, starts, axis="z", center=(0.0, 0.0, 0.0), radius=0.0, view=None):
+    """UVs (N, 2) of N face corners at `points` (N, 3), the corners of face f starting at
+    starts[f] (the seam and poles are handled per face), around `center`. `axis` is x, y, z, or
+    "view": along the view direction, `view` being the camera's 3 × 3 rotation (camera to the
+    points' space; the camera looks down its −Z)."""
+    p = np.asarray(points, float) - np.asarray(center, float)
+    if axis == "view":
+        p, axis = p @ np.asarray(view, float), "z"  # into the camera's frame: rows · R = Rᵀ p
+    return PROJECT[kind](p, np.asarray(starts, np.int64), axis, radius)
 
 
-def project(kind, positions, triangles, axis="z"):
+def project(kind, positions, triangles, axis="z", **options):
     """Per-corner UVs (T, 3, 2) of a scene mesh by one of PROJECTIONS, in its object space."""
     points = np.asarray(positions, float)[triangles].reshape(-1, 3)
-    return project_faces(kind, points, np.arange(0, len(points), 3), axis).reshape(-1, 3, 2)
+    return project_faces(kind, points, np.arange(0, len(points), 3), axis, **options).reshape(-1, 3, 2)

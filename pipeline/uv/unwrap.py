@@ -1,13 +1,13 @@
 """Automatic unwrap with xatlas: charts cut, flattened and packed into [0, 1]².
 
-xatlas takes triangles (its Python binding has no polygons): every triangle corner gets a UV, and
-the report counts the polygons a chart boundary cuts through (non-planar quads, where xatlas sees
-a crease along the diagonal), whose shared corners then have two UVs. Joining such a triangle into
-its neighbour's chart was tried and overlapped the chart's own triangles: it is left to a later
-change that can pass polygons to xatlas. Degenerate
-triangles are left out of xatlas and take their vertices' UVs from neighbouring triangles.
-`generate()` holds the GIL and can run for hours (or crash) on very large or non-manifold meshes:
-meshes above `max_triangles` are refused with the reason, non-manifold edges are reported.
+xatlas takes triangles (its Python binding has no polygons). When it cuts a polygon between two
+charts (a non-planar quad, where it sees a crease along the diagonal), the polygon's shared corners
+would get two UVs, which a Blender UV map cannot hold. Such a polygon becomes an island of its own,
+flattened in its plane at the mesh's texel density, and the charts are packed again, so every
+polygon corner has one UV. Degenerate triangles are left out of xatlas and take their vertices'
+UVs from neighbouring triangles. `generate()` holds the GIL and can run for hours (or crash) on
+very large or non-manifold meshes: meshes above `max_triangles` are refused with the reason, and
+non-manifold edges are reported.
 """
 
 import time
@@ -77,7 +77,6 @@ def unwrap(mesh, padding=2, resolution=1024, max_chart_area=0.0, max_iterations=
     pack = xatlas.PackOptions()
     pack.padding, pack.resolution, pack.bruteForce = padding, resolution, brute_force
     atlas.generate(chart, pack)
-    seconds = time.perf_counter() - start
     vmapping, indices, atlas_uv = atlas[0]
     uvs = np.zeros((len(tri), 3, 2))
     uvs[kept] = atlas_uv[indices]
@@ -85,7 +84,47 @@ def unwrap(mesh, padding=2, resolution=1024, max_chart_area=0.0, max_iterations=
         per_vertex = np.zeros((len(mesh.positions), 2))
         per_vertex[vmapping] = atlas_uv
         uvs[~kept] = per_vertex[tri[~kept]]
+    split = split_polygons(mesh, uvs)
+    charts, utilization = atlas.chart_count, float(atlas.utilization)
+    if len(split):
+        progress(0.8, f"{len(split)} cut polygons made islands; packing again")
+        uvs, charts, utilization = _repack(_islands(mesh, uvs, split), pack)
     progress(1.0, "done")
-    report = UnwrapReport(atlas.chart_count, float(atlas.utilization), (atlas.width, atlas.height), seconds,
+    report = UnwrapReport(charts, utilization, (atlas.width, atlas.height), time.perf_counter() - start,
                           int((~kept).sum()), len(split_polygons(mesh, uvs)), warnings)
     return uvs, report
+
+
+def _islands(mesh, uvs, polygons):
+    """Give each of `polygons` UVs of its own: its vertices projected on its plane (Newell normal),
+    scaled to the mesh's texel density, offset far from the packed charts (one island each)."""
+    uvs = uvs.copy()
+    p = mesh.positions[mesh.triangles]
+    area3 = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
+    e1, e2 = uvs[:, 1] - uvs[:, 0], uvs[:, 2] - uvs[:, 0]
+    area2 = 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+    density = np.sqrt(area2.sum() / max(area3.sum(), 1e-300))
+    for k, polygon in enumerate(polygons):  # cut polygons are few: a loop over them, not over vertices
+        tris = np.flatnonzero(mesh.polygons == polygon)
+        corners = p[tris]
+        normal = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]).sum(0)
+        normal /= np.linalg.norm(normal)
+        axis_u = corners[0, 1] - corners[0, 0]
+        axis_u -= normal * (axis_u @ normal)
+        axis_u /= np.linalg.norm(axis_u)
+        axis_v = np.cross(normal, axis_u)
+        local = corners - corners[0, 0]
+        uvs[tris] = np.stack([local @ axis_u, local @ axis_v], -1) * density + 10.0 * (k + 1)
+    return uvs
+
+
+def _repack(uvs, pack):
+    """Pack the UV islands of per-corner UVs (corners with equal UVs are one UV vertex) into [0, 1]²."""
+    import xatlas
+
+    unique, index = np.unique(np.round(uvs.reshape(-1, 2), 9).astype(np.float32), axis=0, return_inverse=True)
+    atlas = xatlas.Atlas()
+    atlas.add_uv_mesh(unique, index.reshape(-1, 3).astype(np.uint32))
+    atlas.generate(xatlas.ChartOptions(), pack)
+    _, indices, packed = atlas[0]
+    return packed[indices].astype(float), atlas.chart_count, float(atlas.utilization)
