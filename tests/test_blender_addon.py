@@ -214,7 +214,8 @@ def test_flat_geometry_nodes_match_a_hand_computation(extension):
     shading.set_shading(obj, "flat", bscene)
     sync.sync(bscene)
     evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
-    color = sum(np.array(evaluated.attributes[name].data[0].color[:3]) for name, *_ in groups.SHADE_PARTS)
+    color = sum(np.array(evaluated.attributes[name].data[0].color[:3]) for name, *_ in groups.SHADE_PARTS
+                if name in evaluated.attributes)
     d = np.sqrt(2.0)
     F = 1 / (1 + 0.5 * d + 0.25 * d * d)
     n_dot_l = 1 / np.sqrt(2)

@@ -44,8 +44,8 @@ def test_magnification_and_wrap_modes_match():
     assert_equal("texture wrap × filter (magnified)", images)
 
 
-@pytest.mark.parametrize("mode", ["phong", "flat", "gouraud"])
-def test_lit_diffuse_specular_and_gloss_maps_match(mode):
+@pytest.mark.parametrize("mode, ambient_too", [("phong", True), ("flat", True), ("gouraud", False)])
+def test_lit_diffuse_specular_and_gloss_maps_match(mode, ambient_too):
     uvgrid = Texture(np.random.default_rng(2).random((16, 32, 3)).astype(np.float32), name="grid")
     shine = Texture(np.linspace(0, 1, 16 * 32).reshape(16, 32, 1).repeat(3, 2).astype(np.float32), name="shine")
     mesh = primitives.uv_sphere(32, 16, radius=1.2)
@@ -53,7 +53,8 @@ def test_lit_diffuse_specular_and_gloss_maps_match(mode):
     sampler = Sampler(mag_filter="linear", min_filter="linear")  # level 0 where the poles minify
     material = S.Material(name="globe", model="blinn_phong", ambient=np.full(3, 0.3), diffuse=np.full(3, 0.8),
                           specular=np.full(3, 0.6), shininess=30.0,
-                          textures={"diffuse": S.TextureMap(uvgrid, sampler), "specular": S.TextureMap(shine, sampler),
+                          textures={"diffuse": S.TextureMap(uvgrid, sampler, modulate_ambient=ambient_too),
+                                    "specular": S.TextureMap(shine, sampler),
                                     "gloss": S.TextureMap(shine, sampler)})  # gloss: Phong shading only, in both
     light = S.Light(name="key", type="point", position=np.array([-2.0, -4.0, 3.0]))
     model = S.Scene(render=S.RenderSettings(160, 120, np.zeros(3), transparent=True),

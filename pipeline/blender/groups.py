@@ -22,7 +22,7 @@ from .nodeops import COLUMN, NodeOps, get_or_create
 
 # The flat / Gouraud colour, stored in parts that texture maps multiply apart (lighting is linear
 # in p_a, p_d, p_s and e): (attribute, its terms, the map that multiplies it).
-SHADE_PARTS = (("ombrage_shade_ad", ("ambient", "diffuse"), "Diffuse Map"),
+SHADE_PARTS = (("ombrage_shade_a", ("ambient",), "Ambient Map"), ("ombrage_shade_d", ("diffuse",), "Diffuse Map"),
                ("ombrage_shade_s", ("specular",), "Specular Map"), ("ombrage_shade_e", ("emission",), "Emission Map"))
 SHADED_FLAG = "ombrage_shaded"  # 1 where those colours exist: a missing attribute reads 0 in both engines
 SHADING_MODIFIER = "Ombrage Shading"
@@ -99,7 +99,10 @@ class ParamLight(Params):
 
 
 # Texture maps (§9.2) plug into these: each multiplies its coefficients, white when nothing is linked.
-MAP_INPUTS = {"diffuse": ("Diffuse Map", ("ambient", "diffuse")), "specular": ("Specular Map", ("specular",)),
+# A diffuse map feeds both "Diffuse Map" and, unless it leaves p_a alone, "Ambient Map".
+AMBIENT_MAP = "Ambient Map"
+MAP_INPUTS = {"ambient": (AMBIENT_MAP, ("ambient",)), "diffuse": ("Diffuse Map", ("diffuse",)),
+              "specular": ("Specular Map", ("specular",)),
               "emission": ("Emission Map", ("emission",)), "alpha": ("Alpha Map", ("alpha",)),
               "gloss": ("Gloss Map", ("shininess",))}
 ENVIRONMENT_INPUT = "Environment Map"

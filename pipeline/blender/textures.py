@@ -19,13 +19,14 @@ from ..scene import TextureMap
 from ..texture import Sampler, Texture
 from ..texture.texture import CubeMap, cube_to_equirect
 from ..texture.wrap import taps
-from .groups import (BUMP_DISTANCE, BUMP_INPUT, ENVIRONMENT_INPUT, LIGHT_MAP_INPUTS, MAP_INPUTS, NORMAL_INPUT,
-                     reflection_uv_group)
+from .groups import (AMBIENT_MAP, BUMP_DISTANCE, BUMP_INPUT, ENVIRONMENT_INPUT, LIGHT_MAP_INPUTS, MAP_INPUTS,
+                     NORMAL_INPUT, reflection_uv_group)
 from .nodeops import NodeOps, get_or_create
 
 IMAGE_PREFIX = "Ombrage · "
-MAP_LABELS = {**{kind: label for kind, (label, _) in MAP_INPUTS.items()}, "environment": ENVIRONMENT_INPUT,
-              "normal": NORMAL_INPUT, "bump": BUMP_INPUT, "light": LIGHT_MAP_INPUTS["multiply"]}
+MAP_LABELS = {**{kind: label for kind, (label, _) in MAP_INPUTS.items() if kind != "ambient"},
+              "environment": ENVIRONMENT_INPUT, "normal": NORMAL_INPUT, "bump": BUMP_INPUT,
+              "light": LIGHT_MAP_INPUTS["multiply"]}
 
 
 def _label(kind, texture_map):
@@ -76,6 +77,8 @@ def attach_map(material, node, kind, texture_map):
     uv.location = (group.location.x - 200, group.location.y)
     tree.links.new(uv.outputs["UV"], group.inputs["UV"])
     tree.links.new(group.outputs["Color"], node.inputs[_label(kind, texture_map)])
+    if kind == "diffuse" and texture_map.modulate_ambient:
+        tree.links.new(group.outputs["Color"], node.inputs[AMBIENT_MAP])
     if kind == "bump":
         node.inputs[BUMP_DISTANCE].default_value = texture_map.strength
 
@@ -98,7 +101,8 @@ def read_map(node, kind, cache):
         image.pixels.foreach_get(pixels)
         cache[image.name] = Texture(pixels.reshape(h, w, 4), name=image.get("ombrage_texture", image.name))
     strength = node.inputs[BUMP_DISTANCE].default_value if kind == "bump" else 1.0
-    return TextureMap(cache[image.name], Sampler(**json.loads(source["ombrage_sampler"])), blend=blend or "multiply",
+    return TextureMap(cache[image.name], Sampler(**json.loads(source["ombrage_sampler"])),
+                      modulate_ambient=node.inputs[AMBIENT_MAP].is_linked, blend=blend or "multiply",
                       strength=strength, show_levels=bool(tree.get("ombrage_show_levels", False)))
 
 
