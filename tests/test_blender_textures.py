@@ -90,9 +90,8 @@ def test_alpha_map_matches():
 
 
 def test_environment_reflection_matches():
-    """Cycles matches exactly; EEVEE's reflection direction differs slightly (its Normal / Incoming
-    on the GPU): on this high-frequency map 2.5 % of pixels exceed 2/255 (worst 9/255), so EEVEE is
-    measured and reported, not asserted."""
+    """The mirror direction reads the same texels in all three engines (EEVEE needs its 16-bit
+    "high quality" normals: with 10-bit ones, 2.5 % of this high-frequency map's pixels moved)."""
     sky = Texture(np.random.default_rng(9).random((16, 32, 3)).astype(np.float32), name="sky")
     ball = primitives.uv_sphere(48, 24, radius=1.2)
     chrome = S.Material(name="chrome", model="phong", ambient=np.zeros(3), diffuse=np.full(3, 0.1),
@@ -106,8 +105,7 @@ def test_environment_reflection_matches():
                     lights=[light], objects=[S.Object("ball", ball, materials=[chrome])])
     bscene = blender_scene(model)
     images = {e: engine_image(bscene, e) for e in ("numpy", "cycles", "eevee")}
-    assert_equal("environment reflection", images, pairs=(("numpy", "cycles"),))
-    RESULTS.append(("environment reflection", "numpy/eevee (not asserted)", compare(images["numpy"], images["eevee"])))
+    assert_equal("environment reflection", images)
 
 
 def test_minification_against_a_supersampled_cycles_ground_truth():

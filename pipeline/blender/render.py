@@ -43,6 +43,7 @@ def configure(bscene, engine):
     elif engine == "eevee":
         bscene.eevee.taa_render_samples = n2
         r.filter_size = 0.0 if n2 == 1 else 1.0
+        r.use_high_quality_normals = True  # 16-bit GPU normals, not 10-bit: reflections need them
 
 
 def render_image(bscene, engine, path=None):
