@@ -2,6 +2,7 @@
 
 import argparse
 import sys
+import warnings
 from pathlib import Path
 
 from .imageio import write_exr, write_png
@@ -123,6 +124,7 @@ def main(argv=None):
 
     args = parser().parse_args(argv)
     keep_freed_memory()
+    warnings.formatwarning = lambda message, *_: f"ombrage: warning: {message}\n"
     if args.command == "render" and args.engine is None:
         args.engine = ["numpy"]
     if args.command == "preview":

@@ -346,7 +346,8 @@ def test_cube_map_environment_resampled_for_blender():
                                     fov=np.radians(50)),
                     lights=[S.Light(name="key", type="point", position=np.array([-2.0, -4.0, 3.0]))],
                     objects=[S.Object("ball", ball, materials=[chrome])])
-    bscene = blender_scene(model)
+    with pytest.warns(UserWarning, match="cube map resampled to an equirectangular image"):
+        bscene = blender_scene(model)
     images = {e: engine_image(bscene, e) for e in ("numpy", "cycles")}
     assert_equal("cube map (resampled) environment", images, pairs=(("numpy", "cycles"),))
     RESULTS.append(("cube map environment", "numpy cube/cycles (not asserted)", compare(render(model), images["cycles"])))

@@ -1,5 +1,7 @@
 """The scene model -> a Blender scene: meshes, Ombrage materials, lights, camera and world."""
 
+import warnings
+
 import bpy
 import numpy as np
 from mathutils import Matrix, Vector
@@ -82,6 +84,8 @@ def build_scene(model, bscene=None):
         bobj.matrix_world = _matrix(obj.matrix)
         if obj.interpolation != "perspective":
             bobj["ombrage_interpolation"] = obj.interpolation
+            warnings.warn(f"object '{obj.name}': interpolation '{obj.interpolation}' exists in the NumPy engine only; "
+                          "Cycles and EEVEE interpolate perspective-correct")
         bscene.collection.objects.link(bobj)
         displacement = next((m.textures["displacement"] for m in obj.materials if "displacement" in m.textures), None)
         if displacement is not None:

@@ -11,6 +11,7 @@ samples level 0 (magnification); minified textures differ from the NumPy engine'
 
 import dataclasses
 import json
+import warnings
 
 import bpy
 import numpy as np
@@ -62,6 +63,8 @@ def attach_map(material, node, kind, texture_map):
         raise ValueError(f"material '{material.name}': textures.{kind}: not available in Blender yet "
                          f"(Blender materials take {', '.join(MAP_LABELS)} maps)")
     if isinstance(texture_map.texture, CubeMap):  # Blender has no cube-map lookup: resample it once
+        warnings.warn(f"material '{material.name}': textures.{kind}: cube map resampled to an equirectangular "
+                      "image for Blender (it has no cube maps)")
         texture_map = dataclasses.replace(texture_map, texture=cube_to_equirect(texture_map.texture))
     tree = material.node_tree
     group = tree.nodes.new("ShaderNodeGroup")
