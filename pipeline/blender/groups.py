@@ -16,7 +16,6 @@ from types import SimpleNamespace
 
 from .. import models
 from ..models import MODEL_TERMS, Terms
-from ..raster.shade import BUMP_FILTER_WIDTH
 from ..texture.maps import coverage, equirect
 from .nodeops import COLUMN, NodeOps, get_or_create
 
@@ -26,6 +25,9 @@ SHADE_PARTS = (("ombrage_shade_a", ("ambient",), "Ambient Map"), ("ombrage_shade
                ("ombrage_shade_s", ("specular",), "Specular Map"), ("ombrage_shade_e", ("emission",), "Emission Map"))
 SHADED_FLAG = "ombrage_shaded"  # 1 where those colours exist: a missing attribute reads 0 in both engines
 SHADING_MODIFIER = "Ombrage Shading"
+# Blender's Bump node differences the height over this fraction of a pixel; small, so that it takes
+# the derivative the NumPy engine computes (away from texel edges both agree to first order).
+BUMP_FILTER_WIDTH = 0.01
 MODEL_LABELS = {"ambient": "Ambient", "diffuse": "Diffuse", "ambient_diffuse": "Ambient + Diffuse",
                 "phong": "Phong", "blinn_phong": "Blinn-Phong"}
 LAW_LABELS = {"phong": "Phong", "blinn_phong": "Blinn-Phong"}

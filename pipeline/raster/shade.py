@@ -102,11 +102,6 @@ def _mapped_normal(soup, normal_map, tri, bary, dbary, N):
     return _unit(c[:, :1] * T + c[:, 1:2] * B + c[:, 2:3] * N)
 
 
-# Blender's Bump node differences the height over this fraction of a pixel; small, so that it
-# takes the derivative the NumPy engine computes (away from texel edges both agree to first order).
-BUMP_FILTER_WIDTH = 0.01
-
-
 def _bumped_normal(soup, bump_map, tri, bary, dbary, N):
     """§9.2 bump map (height h = mean RGB, LINEAR), as Blender's Bump node: with the pixel's
     footprint dP/dx, dP/dy, R_x = dP/dy × N, R_y = N × dP/dx, det = dP/dx · R_x and
