@@ -7,14 +7,14 @@ import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
 from ..pipeline.blender import materials, shading
-from ..pipeline.blender.extract import GEOMETRY_TYPES, mesh_from_evaluated, ombrage_node
+from ..pipeline.blender.extract import mesh_from_evaluated, ombrage_node
 from ..pipeline.blender.mipmaps import use_mip_levels
 from ..pipeline.blender.textures import MAP_LABELS, read_map, show_image
 from ..pipeline.texture.density import texels_per_unit
 from ..pipeline.texture.preview import preview
 from ..pipeline.texture.texture import MIN_FILTERS
 from ..pipeline.texture.wrap import WRAP_MODES
-from .views import MODEL_ITEMS, SHADING_ITEMS
+from .views import MODEL_ITEMS, SHADING_ITEMS, geometry_object, shading_targets
 
 PREVIEW_IMAGE = "Ombrage MIP / Wrap Preview"
 
@@ -31,7 +31,7 @@ class OMBRAGE_OT_convert_material(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return context.object is not None and context.object.type in GEOMETRY_TYPES
+        return geometry_object(context) is not None
 
     def execute(self, context):
         obj = context.object
@@ -61,10 +61,10 @@ class OMBRAGE_OT_set_shading(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return any(o.type in GEOMETRY_TYPES for o in context.selected_objects or [context.object] if o)
+        return bool(shading_targets(context))
 
     def execute(self, context):
-        targets = [o for o in (context.selected_objects or [context.object]) if o and o.type in GEOMETRY_TYPES]
+        targets = shading_targets(context)
         for obj in targets:
             shading.set_shading(obj, self.mode, context.scene)
         self.report({"INFO"}, f"{len(targets)} object(s) set to {self.mode} shading")

@@ -2,10 +2,11 @@
 
 import bpy
 
-from ..pipeline.blender.extract import GEOMETRY_TYPES, LIGHT_TYPES, ombrage_node
+from ..pipeline.blender.extract import LIGHT_TYPES, ombrage_node
 from ..pipeline.blender.groups import MATERIAL_INPUTS, TERM_NAMES
 from ..pipeline.blender.textures import MAP_LABELS
 from .operators import OMBRAGE_OT_build_mip_levels, OMBRAGE_OT_convert_material
+from .views import geometry_object
 
 
 class _Properties:
@@ -19,7 +20,7 @@ class OMBRAGE_PT_material(_Properties, bpy.types.Panel):
 
     @classmethod
     def poll(cls, context):
-        return context.object is not None and context.object.type in GEOMETRY_TYPES
+        return geometry_object(context) is not None
 
     def draw(self, context):
         layout = self.layout
@@ -94,7 +95,7 @@ class OMBRAGE_PT_object(_Properties, bpy.types.Panel):
 
     @classmethod
     def poll(cls, context):
-        return context.object is not None and context.object.type in GEOMETRY_TYPES
+        return geometry_object(context) is not None
 
     def draw(self, context):
         self.layout.prop(context.object, "ombrage_shading", expand=True)

@@ -5,7 +5,7 @@ import bpy
 from bpy.props import BoolProperty, EnumProperty
 
 from ..pipeline.blender import materials, shading
-from ..pipeline.blender.extract import material_variant, ombrage_node, shading_mode
+from ..pipeline.blender.extract import GEOMETRY_TYPES, material_variant, ombrage_node, shading_mode
 from ..pipeline.blender.groups import LAW_LABELS, MODEL_LABELS, TERM_NAMES
 from ..pipeline.models import SPECULAR_LAWS
 from ..pipeline.scene import SHADING_MODES
@@ -25,6 +25,18 @@ SHADING_ITEMS = [
 ]
 TERM_TIPS = {"emission": "Emission e", "ambient": "Ambient term p_a·I_a",
              "diffuse": "Diffuse term p_d·I_l·max(0, N·L)", "specular": "Specular term p_s·I_l·spec"}
+
+
+def geometry_object(context):
+    """The active object if it has geometry the course can shade, else None (panels' and
+    operators' poll)."""
+    obj = context.object
+    return obj if obj is not None and obj.type in GEOMETRY_TYPES else None
+
+
+def shading_targets(context):
+    """The selected objects with geometry, or the active one when nothing is selected."""
+    return [o for o in (context.selected_objects or [context.object]) if o is not None and o.type in GEOMETRY_TYPES]
 
 
 def _node(material):

@@ -12,7 +12,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 from ombrage.pipeline.blender.mesh import blender_mesh  # noqa: E402
-from ombrage.pipeline.blender.uvmaps import _distortion, _face_loops, _get, project_mesh, unwrap_mesh  # noqa: E402
+from ombrage.pipeline.blender.extract import foreach_array  # noqa: E402
+from ombrage.pipeline.blender.uvmaps import _distortion, _face_loops, project_mesh, unwrap_mesh  # noqa: E402
 from ombrage.pipeline.meshes import primitives  # noqa: E402
 from ombrage.pipeline.uv.project import project_faces  # noqa: E402
 
@@ -33,7 +34,7 @@ def meshes():
 
 def seam_faces(obj, layer):
     loops, first, _ = _face_loops(obj.data, False)
-    u = _get(layer.uv, "vector", 2, np.float32)[loops, 0]
+    u = foreach_array(layer.uv, "vector", 2, np.float32)[loops, 0]
     return int(((np.maximum.reduceat(u, first) - np.minimum.reduceat(u, first)) > 0.5).sum())
 
 

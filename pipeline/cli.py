@@ -44,9 +44,12 @@ def _blender_scene(path, model, blend):
 
 
 def _render(engine, model, bscene, exr):
-    """One engine's image: NumPy straight from a recipe, otherwise a render of the Blender scene."""
+    """One engine's image, with its EXR at `exr`: NumPy straight from a recipe, otherwise a render
+    of the Blender scene (which Blender writes there itself)."""
     if engine == "numpy" and model is not None:
-        return render(model)
+        image = render(model)
+        write_exr(exr, image)
+        return image
     from .blender.render import render_image
 
     return render_image(bscene, engine, exr)
@@ -69,7 +72,6 @@ def render_command(args):
         for engine in args.engine:
             stem = out / f"{Path(path).stem}.{engine}"
             image = _render(engine, model, bscene, f"{stem}.exr")
-            write_exr(f"{stem}.exr", image)
             write_png(f"{stem}.png", image)
             print(f"{path}: {engine} -> {stem}.exr, {stem}.png")
     return EXIT_OK

@@ -16,7 +16,8 @@ LIGHT_TYPES = {"POINT": "point", "SUN": "sun", "SPOT": "spot"}
 GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "FONT", "META", "CURVES"}
 
 
-def _array(collection, attribute, width, dtype=np.float32):
+def foreach_array(collection, attribute, width, dtype=np.float32):
+    """A Blender collection's attribute as an (n, width) array (n, for width 1), by foreach_get."""
     out = np.empty(len(collection) * width, dtype)
     collection.foreach_get(attribute, out)
     return out.reshape(-1, width) if width > 1 else out
@@ -138,8 +139,8 @@ def _tangents(mesh, loops):
         mesh.calc_tangents(uvmap=mesh.uv_layers.active.name)
     except RuntimeError:
         return None
-    tangent = _array(mesh.loops, "tangent", 3)
-    sign = _array(mesh.loops, "bitangent_sign", 1)
+    tangent = foreach_array(mesh.loops, "tangent", 3)
+    sign = foreach_array(mesh.loops, "bitangent_sign", 1)
     return np.concatenate([tangent, sign[:, None]], 1)[loops].astype(float)
 
 
@@ -149,15 +150,15 @@ def mesh_from_evaluated(obj, tangents=False):
     mesh = obj.to_mesh() if obj.type != "MESH" else obj.data
     mesh.calc_loop_triangles()
     tris = mesh.loop_triangles
-    loops = _array(tris, "loops", 3, np.int32)
-    normals = _array(mesh.corner_normals, "vector", 3)[loops]
+    loops = foreach_array(tris, "loops", 3, np.int32)
+    normals = foreach_array(mesh.corner_normals, "vector", 3)[loops]
     uvs = frame = None
     if mesh.uv_layers.active is not None:
-        uvs = _array(mesh.uv_layers.active.uv, "vector", 2)[loops]
+        uvs = foreach_array(mesh.uv_layers.active.uv, "vector", 2)[loops]
         frame = _tangents(mesh, loops) if tangents else None
-    result = S.Mesh(_array(mesh.vertices, "co", 3), _array(tris, "vertices", 3, np.int32),
-                    polygons=_array(tris, "polygon_index", 1, np.int32),
-                    normals=normals.astype(float), uvs=uvs, material=_array(tris, "material_index", 1, np.int32),
+    result = S.Mesh(foreach_array(mesh.vertices, "co", 3), foreach_array(tris, "vertices", 3, np.int32),
+                    polygons=foreach_array(tris, "polygon_index", 1, np.int32),
+                    normals=normals.astype(float), uvs=uvs, material=foreach_array(tris, "material_index", 1, np.int32),
                     tangents=frame)
     if obj.type != "MESH":
         obj.to_mesh_clear()

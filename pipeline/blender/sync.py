@@ -86,7 +86,7 @@ def _sync_materials(lights):
         _set(material, "surface_render_method", "BLENDED" if see_through else "DITHERED")
 
 
-def _sync_shading(bscene, lights, values):
+def _sync_shading(bscene, lights):
     for obj in bscene.objects:
         mod = shading_modifier(obj)
         if mod is None:
@@ -96,7 +96,7 @@ def _sync_shading(bscene, lights, values):
         tree = shading_group(bpy.data.node_groups, obj.name, mod.node_group["ombrage_shading"], variants, lights)
         _set(mod, "node_group", tree)
         slots = {f"slot:{k}": material_values(n) for k, n in enumerate(nodes) if n is not None}
-        write_params(tree, {**values, **slots})
+        write_params(tree, slots)  # the scene's values reach every group afterwards, in `sync`
 
 
 def _halo_object(name, radius):
@@ -161,10 +161,10 @@ def sync(bscene):
         values = scene_values(bscene, lights)
         structure = scene_lights(bscene)
         _sync_materials(structure)
-        for tree in bpy.data.node_groups:  # every Ombrage group that reads the scene
+        _sync_shading(bscene, structure)
+        for tree in bpy.data.node_groups:  # every Ombrage group that reads the scene, once rebuilt
             if "ombrage_version" in tree:
                 write_params(tree, values)
-        _sync_shading(bscene, structure, values)
         _sync_halos(bscene, lights)
     finally:
         _busy = False

@@ -8,18 +8,13 @@ from .. import scene as S
 from ..uv.distortion import distortion
 from ..uv.project import project_faces
 from ..uv.unwrap import unwrap
+from .extract import foreach_array
 
 MAX_UV_MAPS = 8  # Blender's limit
 
 
 class UVMapError(ValueError):
     """A UV map that cannot be written; the message names the object."""
-
-
-def _get(collection, attribute, width, dtype):
-    out = np.empty(len(collection) * width, dtype)
-    collection.foreach_get(attribute, out)
-    return out.reshape(-1, width) if width > 1 else out
 
 
 def target_layer(obj, name=None):
@@ -37,11 +32,11 @@ def target_layer(obj, name=None):
 
 def _face_loops(me, selected_only):
     """(loops of the chosen faces, where each face starts among them, the chosen faces)."""
-    starts = _get(me.polygons, "loop_start", 1, np.int64)
-    totals = _get(me.polygons, "loop_total", 1, np.int64)
+    starts = foreach_array(me.polygons, "loop_start", 1, np.int64)
+    totals = foreach_array(me.polygons, "loop_total", 1, np.int64)
     faces = np.arange(len(starts))
     if selected_only:
-        faces = np.flatnonzero(_get(me.polygons, "select", 1, bool))
+        faces = np.flatnonzero(foreach_array(me.polygons, "select", 1, bool))
     counts = totals[faces]
     first = np.cumsum(counts) - counts
     loops = np.repeat(starts[faces], counts) + np.arange(counts.sum()) - np.repeat(first, counts)
@@ -49,7 +44,7 @@ def _face_loops(me, selected_only):
 
 
 def _write(layer, loops, uv):
-    data = _get(layer.uv, "vector", 2, np.float32)
+    data = foreach_array(layer.uv, "vector", 2, np.float32)
     data[loops] = uv
     layer.uv.foreach_set("vector", data.ravel())
 
@@ -58,11 +53,11 @@ def _distortion(me, layer, faces):
     """Distortion of the written map over the loop triangles of `faces`."""
     me.calc_loop_triangles()
     tris = me.loop_triangles
-    polygon = _get(tris, "polygon_index", 1, np.int64)
+    polygon = foreach_array(tris, "polygon_index", 1, np.int64)
     keep = np.isin(polygon, faces)
-    loops = _get(tris, "loops", 3, np.int64)[keep]
-    mesh = S.Mesh(_get(me.vertices, "co", 3, np.float32), _get(tris, "vertices", 3, np.int64)[keep])
-    return distortion(mesh, _get(layer.uv, "vector", 2, np.float32)[loops])
+    loops = foreach_array(tris, "loops", 3, np.int64)[keep]
+    mesh = S.Mesh(foreach_array(me.vertices, "co", 3, np.float32), foreach_array(tris, "vertices", 3, np.int64)[keep])
+    return distortion(mesh, foreach_array(layer.uv, "vector", 2, np.float32)[loops])
 
 
 def project_mesh(obj, kind, axis="z", space="OBJECT", selected_only=False, name=None, center=(0.0, 0.0, 0.0),
@@ -75,7 +70,7 @@ def project_mesh(obj, kind, axis="z", space="OBJECT", selected_only=False, name=
     loops, first, faces = _face_loops(me, selected_only)
     if not len(loops):
         raise UVMapError(f"object '{obj.name}': no faces selected to project")
-    points = _get(me.vertices, "co", 3, np.float32).astype(float)[_get(me.loops, "vertex_index", 1, np.int64)[loops]]
+    points = foreach_array(me.vertices, "co", 3, np.float32).astype(float)[foreach_array(me.loops, "vertex_index", 1, np.int64)[loops]]
     m = np.array(obj.matrix_world)
     if space == "WORLD":
         points = points @ m[:3, :3].T + m[:3, 3]
@@ -91,9 +86,9 @@ def unwrap_mesh(obj, name=None, progress=lambda fraction, stage: None, **options
     me = obj.data
     me.calc_loop_triangles()
     tris = me.loop_triangles
-    mesh = S.Mesh(_get(me.vertices, "co", 3, np.float32), _get(tris, "vertices", 3, np.int64),
-                  polygons=_get(tris, "polygon_index", 1, np.int64))
+    mesh = S.Mesh(foreach_array(me.vertices, "co", 3, np.float32), foreach_array(tris, "vertices", 3, np.int64),
+                  polygons=foreach_array(tris, "polygon_index", 1, np.int64))
     uvs, report = unwrap(mesh, progress=progress, **options)
     layer = target_layer(obj, name)
-    _write(layer, _get(tris, "loops", 3, np.int64).ravel(), uvs.reshape(-1, 2))
+    _write(layer, foreach_array(tris, "loops", 3, np.int64).ravel(), uvs.reshape(-1, 2))
     return layer, report, _distortion(me, layer, np.arange(len(me.polygons)))

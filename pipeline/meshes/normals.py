@@ -8,7 +8,8 @@ centres the average of their vertices (the face position Blender interpolates).
 import numpy as np
 
 
-def _unit(v):
+def unit(v):
+    """Vectors scaled to length 1 (zero vectors stay zero)."""
     n = np.linalg.norm(v, axis=-1, keepdims=True)
     return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
 
@@ -19,7 +20,7 @@ def facet_normals(mesh):
     cross = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
     n_facets = mesh.polygons.max() + 1 if len(mesh.polygons) else 0
     summed = np.stack([np.bincount(mesh.polygons, cross[:, k], n_facets) for k in range(3)], 1)
-    return _unit(summed)
+    return unit(summed)
 
 
 def _facet_vertices(mesh):
@@ -37,7 +38,7 @@ def vertex_normals(mesh, facet_n):
     """Course §6.2: the normalized sum of the unit normals of the facets around each vertex."""
     fv = _facet_vertices(mesh)
     summed = np.stack([np.bincount(fv[:, 1], facet_n[fv[:, 0], k], len(mesh.positions)) for k in range(3)], 1)
-    return _unit(summed)
+    return unit(summed)
 
 
 def facet_centroids(mesh):

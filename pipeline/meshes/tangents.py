@@ -10,10 +10,8 @@ degenerate and mirrored charts is not reproduced.
 
 import numpy as np
 
+from .normals import unit
 
-def _unit(v):
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
 
 
 def corner_tangents(positions, triangles, uvs, corner_normals):
@@ -29,14 +27,14 @@ def corner_tangents(positions, triangles, uvs, corner_normals):
     t = du[:, None] - N * np.einsum("tkd,tkd->tk", N, np.broadcast_to(du[:, None], N.shape))[..., None]
     a = np.roll(p, -1, 1) - p
     b = np.roll(p, 1, 1) - p
-    angle = np.arccos(np.clip(np.einsum("tkd,tkd->tk", _unit(a), _unit(b)), -1, 1))
-    weighted = _unit(t) * angle[..., None]
+    angle = np.arccos(np.clip(np.einsum("tkd,tkd->tk", unit(a), unit(b)), -1, 1))
+    weighted = unit(t) * angle[..., None]
     # corners sharing vertex, UV and normal are one tangent
     key = np.concatenate([triangles.reshape(-1, 1).astype(float), np.round(uvs.reshape(-1, 2), 6),
                           np.round(N.reshape(-1, 3), 6)], 1)
     _, group = np.unique(key, axis=0, return_inverse=True)
     group = group.ravel()
     summed = np.stack([np.bincount(group, weighted.reshape(-1, 3)[:, k]) for k in range(3)], 1)
-    tangent = _unit(summed[group]).reshape(-1, 3, 3)
+    tangent = unit(summed[group]).reshape(-1, 3, 3)
     sign = np.where(np.einsum("tkd,tkd->tk", np.cross(N, tangent), np.broadcast_to(dv[:, None], N.shape)) < 0, -1.0, 1.0)
     return np.concatenate([tangent, sign[..., None]], -1)

@@ -13,7 +13,7 @@ import numpy as np
 from .. import models
 from ..ops import numpy_ops
 from ..scene import SHADING_MODES
-from ..meshes.normals import facet_centroids, facet_normals, vertex_normals
+from ..meshes.normals import facet_centroids, facet_normals, unit, vertex_normals
 from ..meshes.tangents import corner_tangents
 from ..texture.displace import displaced
 
@@ -33,10 +33,6 @@ class Soup:
     tangents: np.ndarray | None = None  # (T, 3, 4) world tangents and signs, when a normal map needs them
 
 
-def _unit(v):
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
-
 
 def _cached(mesh, name, compute):
     """Mesh-derived data computed once per mesh: the arrays of a Mesh are not changed once it has
@@ -53,13 +49,13 @@ def _normals(mesh):
     return facet_n, corner_n
 
 
-def _to_world(normals, normal_matrix, unit):
+def _to_world(normals, normal_matrix, already_unit):
     """Normals carried to the world and renormalized; unit normals under a rotation with uniform
     scale only need rescaling (a full renormalization of 3M corner normals costs 0.1 s)."""
     gram = normal_matrix @ normal_matrix.T
-    if unit and np.allclose(gram, gram[0, 0] * np.eye(3), rtol=0.0, atol=1e-12 * gram[0, 0]):
+    if already_unit and np.allclose(gram, gram[0, 0] * np.eye(3), rtol=0.0, atol=1e-12 * gram[0, 0]):
         return normals @ (normal_matrix / np.sqrt(gram[0, 0]))
-    return _unit(normals @ normal_matrix)
+    return unit(normals @ normal_matrix)
 
 
 def _displacement(obj):
@@ -130,4 +126,4 @@ def _world_tangents(obj):
         t = _cached(mesh, "_tangents", lambda m: corner_tangents(m.positions, m.triangles, m.uvs,
                                                                 _normals(m)[1]))
     m3 = obj.matrix[:3, :3]
-    return np.concatenate([_unit(t[..., :3] @ m3.T), t[..., 3:] * np.sign(np.linalg.det(m3))], -1)
+    return np.concatenate([unit(t[..., :3] @ m3.T), t[..., 3:] * np.sign(np.linalg.det(m3))], -1)

@@ -10,13 +10,14 @@ import dataclasses
 import numpy as np
 
 from .. import models
+from ..meshes.normals import unit
 from ..ops import numpy_ops
 from ..models import Terms
 from ..scene import SHADING_MODES
 from ..texture import sample
 from ..texture.maps import coverage, cube_face, equirect
 from ..texture.texture import CubeMap
-from ..texture.sample import level_gradient, level_view, sample_level
+from ..texture.sample import as_rgb, level_gradient, level_view, sample_level
 from .camera import view_vectors
 
 FLAT, GOURAUD, PHONG = (SHADING_MODES.index(m) for m in ("flat", "gouraud", "phong"))
@@ -28,10 +29,6 @@ def _illuminate(scene, material, terms, P, N):
     return np.broadcast_to(I, P.shape)
 
 
-def _unit(v):
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
-
 
 def _lit(scene, soup, m, terms, tri, bary, material=None, normal_map=None, dbary=None, bump_map=None):
     """The terms `terms` of material entry m (or `material`, its values per sample) at the
@@ -39,7 +36,7 @@ def _lit(scene, soup, m, terms, tri, bary, material=None, normal_map=None, dbary
     material, mode = material or soup.materials[m], soup.material_shading[m]
     if mode == PHONG:
         P = np.einsum("ni,nik->nk", bary, soup.positions[tri])
-        N = _unit(np.einsum("ni,nik->nk", bary, soup.corner_normals[tri]))
+        N = unit(np.einsum("ni,nik->nk", bary, soup.corner_normals[tri]))
         if normal_map is not None:
             N = _mapped_normal(soup, normal_map, tri, bary, dbary, N)
         if bump_map is not None:
@@ -99,7 +96,7 @@ def _mapped_normal(soup, normal_map, tri, bary, dbary, N):
     frame = np.einsum("ni,nik->nk", bary, soup.tangents[tri])
     T, sign = frame[:, :3], np.sign(frame[:, 3:])
     B = sign * np.cross(N, T)
-    return _unit(c[:, :1] * T + c[:, 1:2] * B + c[:, 2:3] * N)
+    return unit(c[:, :1] * T + c[:, 1:2] * B + c[:, 2:3] * N)
 
 
 def _bumped_normal(soup, bump_map, tri, bary, dbary, N):
@@ -110,7 +107,7 @@ def _bumped_normal(soup, bump_map, tri, bary, dbary, N):
     corner_uv, corners = soup.uvs[tri], soup.positions[tri]
     uv = np.einsum("ni,nik->nk", bary, corner_uv)
     slopes = level_gradient(bump_map.texture.levels[0], uv, bump_map.sampler)
-    dh_du, dh_dv = (coverage(numpy_ops, g[:, :3] if g.shape[1] >= 3 else np.repeat(g[:, :1], 3, 1)) for g in slopes)
+    dh_du, dh_dv = (coverage(numpy_ops, as_rgb(g)) for g in slopes)
     duv_dx, duv_dy = (np.einsum("ni,nik->nk", d, corner_uv) for d in dbary)
     dP_dx, dP_dy = (np.einsum("ni,nik->nk", d, corners) for d in dbary)
     R_x, R_y = np.cross(dP_dy, N), np.cross(N, dP_dx)
@@ -118,7 +115,7 @@ def _bumped_normal(soup, bump_map, tri, bary, dbary, N):
     dh_dx = dh_du * duv_dx[:, 0] + dh_dv * duv_dx[:, 1]
     dh_dy = dh_du * duv_dy[:, 0] + dh_dv * duv_dy[:, 1]
     gradient = dh_dx[:, None] * R_x + dh_dy[:, None] * R_y
-    return _unit(np.abs(det)[:, None] * N - (bump_map.strength * np.sign(det))[:, None] * gradient)
+    return unit(np.abs(det)[:, None] * N - (bump_map.strength * np.sign(det))[:, None] * gradient)
 
 
 def _environment(scene, soup, m, tri, bary, dbary):
@@ -126,7 +123,7 @@ def _environment(scene, soup, m, tri, bary, dbary):
     of V about the interpolated normal (in every shading mode), read on level 0."""
     material, maps = soup.materials[m], soup.materials[m].textures
     P = np.einsum("ni,nik->nk", bary, soup.positions[tri])
-    N = _unit(np.einsum("ni,nik->nk", bary, soup.corner_normals[tri]))
+    N = unit(np.einsum("ni,nik->nk", bary, soup.corner_normals[tri]))
     R = models.reflect(numpy_ops, N, view_vectors(scene.camera, P))
     env = maps["environment"]
     linear = env.sampler.mag_filter == "linear"
@@ -141,7 +138,7 @@ def _environment(scene, soup, m, tri, bary, dbary):
         uv = np.stack(equirect(numpy_ops, (R[:, 0], R[:, 1], R[:, 2])), -1)
         texel = sample_level(env.texture.levels[0], uv, linear, env.sampler)
     p_s = material.specular * (texture_color(maps["specular"], soup.uvs[tri], bary, dbary) if "specular" in maps else 1.0)
-    return p_s * np.broadcast_to(texel[:, :3] if texel.shape[1] >= 3 else texel[:, :1], (len(tri), 3))
+    return p_s * as_rgb(texel)
 
 
 def texture_color(texture_map, corner_uvs, bary, dbary):
@@ -151,7 +148,7 @@ def texture_color(texture_map, corner_uvs, bary, dbary):
     if texture_map.show_levels:
         return level_view(texture_map.texture, texture_map.sampler, *duv)
     value = sample(texture_map.texture, texture_map.sampler, uv, *duv)
-    return np.broadcast_to(value[:, :3] if value.shape[1] >= 3 else value[:, :1], (len(uv), 3))
+    return as_rgb(value)
 
 
 def shade(scene, soup, tri, bary, dbary=None):

@@ -13,7 +13,7 @@ from ..meshes.normals import facet_normals, vertex_normals
 from ..ops import numpy_ops
 from ..scene import Mesh
 from .maps import coverage
-from .sample import sample_level
+from .sample import as_rgb, sample_level
 
 
 def displaced(mesh, texture_map):
@@ -21,8 +21,7 @@ def displaced(mesh, texture_map):
     corner_uv = mesh.uvs.reshape(-1, 2)
     texel = sample_level(texture_map.texture.levels[0], corner_uv, texture_map.sampler.mag_filter == "linear",
                          texture_map.sampler)
-    rgb = texel[:, :3] if texel.shape[1] >= 3 else np.repeat(texel[:, :1], 3, 1)
-    height = coverage(numpy_ops, rgb)
+    height = coverage(numpy_ops, as_rgb(texel))
     vertex = mesh.triangles.ravel()
     n = len(mesh.positions)
     # mean over each vertex's corners: every corner of every triangle counts once

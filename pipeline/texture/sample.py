@@ -14,6 +14,11 @@ from ..ops import numpy_ops
 from .wrap import taps
 
 
+def as_rgb(texels):
+    """Texel values (n, C) as RGB (n, 3): the first three channels, or a grey channel repeated."""
+    return texels[:, :3] if texels.shape[1] >= 3 else np.repeat(texels[:, :1], 3, 1)
+
+
 def lod(texture, duv_dx, duv_dy):
     """λ_base = log2 ρ with ρ = max(‖∂(u,v)/∂x‖, ‖∂(u,v)/∂y‖) measured in texels of level 0."""
     size = np.array(texture.size, float)

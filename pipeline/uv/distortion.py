@@ -42,14 +42,15 @@ def _corner_angles(p):
     return np.arccos(np.clip(cos, -1.0, 1.0))
 
 
-def _area(p):
+def triangle_areas(p):
+    """Areas (T,) of triangles with corners p (T, 3, 3) in space or (T, 3, 2) in UV."""
     return 0.5 * _cross_size(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
 
 
 def distortion(mesh, uvs):
     """Distortion of per-corner UVs (T, 3, 2) over a scene mesh."""
     p, q = mesh.positions[mesh.triangles], np.asarray(uvs, float)
-    area, uv_area = _area(p), _area(q)
+    area, uv_area = triangle_areas(p), triangle_areas(q)
     total, uv_total = area.sum(), uv_area.sum()
     ratio = np.divide(uv_area, area, out=np.zeros_like(area), where=area > 0) * (total / max(uv_total, 1e-300))
     face_area = 1.0 - np.where(ratio > 1, 1 / np.maximum(ratio, 1e-300), ratio)

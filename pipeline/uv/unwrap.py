@@ -15,6 +15,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..texture.density import texels_per_unit
+from .distortion import triangle_areas
+
 MAX_TRIANGLES = 2_000_000
 
 
@@ -63,8 +66,7 @@ def unwrap(mesh, padding=2, resolution=1024, max_chart_area=0.0, max_iterations=
     bad_edges = non_manifold_edges(tri)
     if bad_edges:
         warnings.append(f"{bad_edges} non-manifold edges: charts may come out fragmented")
-    p = mesh.positions[tri]
-    area = np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
+    area = triangle_areas(mesh.positions[tri])
     kept = area > 1e-12 * max(area.max(initial=0.0), 1e-300)
     if not kept.any():
         raise UnwrapError("every triangle is degenerate (zero area)")
@@ -100,10 +102,7 @@ def _islands(mesh, uvs, polygons):
     scaled to the mesh's texel density, offset far from the packed charts (one island each)."""
     uvs = uvs.copy()
     p = mesh.positions[mesh.triangles]
-    area3 = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
-    e1, e2 = uvs[:, 1] - uvs[:, 0], uvs[:, 2] - uvs[:, 0]
-    area2 = 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
-    density = np.sqrt(area2.sum() / max(area3.sum(), 1e-300))
+    density = texels_per_unit(p, uvs, 1, 1)  # UV units per surface unit
     for k, polygon in enumerate(polygons):  # cut polygons are few: a loop over them, not over vertices
         tris = np.flatnonzero(mesh.polygons == polygon)
         corners = p[tris]
