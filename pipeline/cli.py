@@ -1,4 +1,6 @@
-"""The `ombrage` command line. Exit status: 0 ok, 2 bad input (one line, no traceback)."""
+"""The `ombrage` command line. Exit status: 0 ok; 1 a comparison beyond its threshold or a
+render that failed; 2 bad input (one line, no traceback); 130 interrupted (Ctrl-C), with what
+finished kept."""
 
 import argparse
 import sys
@@ -9,7 +11,8 @@ from .imageio import write_exr, write_png
 from .raster import render
 from .recipe import RecipeError, load_recipe
 
-EXIT_OK, EXIT_BAD_INPUT = 0, 2
+EXIT_OK, EXIT_MISMATCH, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+COURSE = Path(__file__).resolve().parents[1] / "scenes" / "course"
 
 
 def _size(text):
@@ -77,6 +80,37 @@ def render_command(args):
     return EXIT_OK
 
 
+def _engines(text):
+    return [e.strip() for e in text.split(",") if e.strip()]
+
+
+def _batch_exit(entries, interrupted):
+    """Exit status of a batch: bad input in any job wins, then mismatches and failed renders."""
+    if interrupted:
+        print("ombrage: interrupted: finished renders and the report for them are kept", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    kinds = {r["kind"] for e in entries for r in e["engines"].values() if r["error"]}
+    if "input" in kinds:
+        return EXIT_BAD_INPUT
+    return EXIT_OK if all(e["status"] == "pass" for e in entries) else EXIT_MISMATCH
+
+
+def compare_command(args):
+    from .compare.session import compare
+
+    return _batch_exit(*compare(args.scenes, args.engines, args.out, args.jobs, args.scheduler))
+
+
+def gallery_command(args):
+    from .compare.session import compare
+
+    scenes = sorted(Path(args.scenes).glob("*.toml"))
+    if not scenes:
+        raise RecipeError(f"{args.scenes}: no scene recipes (*.toml) here")
+    return _batch_exit(*compare(scenes, args.engines, args.out, args.jobs, args.scheduler,
+                                title="Ombrage — the course's figures"))
+
+
 def preview_command(args):
     from .texture.preview import preview
     from .texture.texture import MIN_FILTERS
@@ -116,7 +150,37 @@ def parser():
     v.add_argument("--levels", action="store_true", help="tint the plane by the MIP level each pixel reads")
     v.add_argument("--out", default="out", help="output folder (default: out)")
     v.set_defaults(func=preview_command)
+    for name, help_text, description in (
+            ("compare", "render scenes with several engines and report how far they are apart",
+             "Render each SCENE with each engine (a Dask batch), measure every pair of engines (MAE, RMSE, PSNR, "
+             "max error and where, share over the threshold, coverage, NVIDIA FLIP) into OUT/metrics.json and "
+             "write OUT/report.html, readable offline. Exit 1 when a pair is beyond its threshold ([compare] in "
+             "the recipe; default 2/255 on at most 0.1 % of co-covered pixels, coverage within 0.5 %)."),
+            ("gallery", "the course's figures (scenes/course) rendered by every engine into one report",
+             "`ombrage compare` over every recipe of the course gallery.")):
+        c = sub.add_parser(name, help=help_text, description=description)
+        if name == "compare":
+            c.add_argument("scenes", nargs="+", metavar="SCENE", help="a scene recipe (.toml)")
+        else:
+            c.add_argument("--scenes", default=str(COURSE), help=f"folder of recipes (default {COURSE})")
+        c.add_argument("--engines", type=_engines, default=list(ENGINES),
+                       help="comma-separated engines (default numpy,cycles,eevee)")
+        c.add_argument("--out", default=f"out/{name}", help=f"output folder (default out/{name})")
+        _batch_options(c)
+        c.set_defaults(func=compare_command if name == "compare" else gallery_command)
     return p
+
+
+def _batch_options(p):
+    p.add_argument("--jobs", type=_positive, help="local worker processes, one Blender each (default: cores)")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                   help="run on this Dask cluster instead (workers need Ombrage and the scene files)")
+
+
+def _positive(text):
+    if text.isdigit() and int(text) > 0:
+        return int(text)
+    raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
 
 
 def main(argv=None):
@@ -137,6 +201,9 @@ def main(argv=None):
     except (RecipeError, SceneError, MeshFileError, OSError) as e:
         print(f"ombrage: error: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("ombrage: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -1,9 +1,9 @@
 """Image files through OpenImageIO: EXR scene-linear float RGBA (premultiplied, as Blender writes
 it) and PNG 8-bit with the sRGB transfer of Blender's 'Standard' view (straight alpha)."""
 
-from pathlib import Path
-
 import numpy as np
+
+from .files import replacing
 
 
 def srgb_encode(linear):
@@ -15,21 +15,31 @@ def srgb_encode(linear):
 def _write(path, pixels, fmt):
     import OpenImageIO as oiio
 
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
     buf = oiio.ImageBuf(np.ascontiguousarray(pixels))
-    if not buf.write(str(path), fmt):
-        raise OSError(f"{path}: cannot write image: {buf.geterror()}")
+    with replacing(path) as partial:
+        if not buf.write(str(partial), fmt):
+            raise OSError(f"{path}: cannot write image: {buf.geterror()}")
 
 
 def write_exr(path, rgba):
     _write(path, rgba.astype(np.float32), "float")
 
 
-def write_png(path, rgba):
+def display(rgba):
+    """8-bit sRGB with straight alpha, as the PNG of a premultiplied scene-linear image."""
     alpha = rgba[..., 3:4]
     straight = np.divide(rgba[..., :3], alpha, out=np.zeros_like(rgba[..., :3]), where=alpha > 0)
     encoded = np.concatenate([srgb_encode(straight), np.clip(alpha, 0, 1)], -1)
-    _write(path, np.rint(encoded * 255).astype(np.uint8), "uint8")
+    return np.rint(encoded * 255).astype(np.uint8)
+
+
+def write_png(path, rgba):
+    write_uint8(path, display(rgba))
+
+
+def write_uint8(path, pixels):
+    """An 8-bit image (already display-encoded) to PNG."""
+    _write(path, pixels, "uint8")
 
 
 def read_image(path):

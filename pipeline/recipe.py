@@ -57,6 +57,7 @@ def _strings(v):
 
 
 VEC2, VEC3 = _numbers(2), _numbers(3)
+PAIRS = ("numpy_cycles", "numpy_eevee", "cycles_eevee")  # [compare.<pair>] thresholds
 TEXTURE = {"image": _string, "wrap": _string, "wrap_s": _string, "wrap_t": _string, "min_filter": _string,
            "mag_filter": _string, "lod_bias": _number, "modulate_ambient": _boolean,
            "show_levels": _boolean, "blend": _string, "strength": _number}
@@ -81,6 +82,8 @@ SCHEMA = {
                  "uv_scale": VEC2, "uv_center": VEC3, "uv_radius": _number,
                  "material": MATERIAL,
                  "materials": [MATERIAL]}],
+    "compare": {"tolerance": _number, "share": _number, "mask": _number,
+                **{pair: {"tolerance": _number, "share": _number, "mask": _number} for pair in PAIRS}},
 }
 
 
@@ -268,15 +271,58 @@ class _Builder:
                        objects=[self.object(i, d) for i, d in enumerate(data.get("objects", []))])
 
 
-def load_recipe(path, size=None):
-    """Scene model of the recipe at `path`, validated; `size` (w, h) overrides [render]."""
-    builder = _Builder(path)
+def _parse_toml(path):
     try:
-        data = tomllib.loads(Path(path).read_text())
+        return tomllib.loads(Path(path).read_text())
     except FileNotFoundError:
         raise RecipeError(f"{path}: file not found") from None
+    except IsADirectoryError:
+        raise RecipeError(f"{path}: is a folder, not a recipe") from None
     except tomllib.TOMLDecodeError as e:
         raise RecipeError(f"{path}: TOML syntax error: {e}") from None
+
+
+def parse_value(path, key, text):
+    """A value written as in TOML (`16`, `"flat"`, `[1, 0, 0]`), for `--set key=value`."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        raise RecipeError(f"{path}: {key}: cannot read {text!r} as a TOML value") from None
+
+
+def set_key(path, data, key, value):
+    """Set the dotted `key` (`objects.0.material.shininess`) in the raw recipe `data`."""
+    *parents, last = key.split(".")
+    node = data
+    for i, part in enumerate(parents + [last]):
+        where = ".".join((parents + [last])[:i + 1])
+        if isinstance(node, list):
+            if not part.isdigit() or int(part) >= len(node):
+                raise RecipeError(f"{path}: {where}: no such entry (the array has {len(node)})")
+            part = int(part)
+        elif not isinstance(node, dict):
+            raise RecipeError(f"{path}: {where}: cannot set a key inside a value")
+        if i == len(parents):
+            node[part] = value
+        else:
+            node = node.setdefault(part, {}) if isinstance(node, dict) else node[part]
+
+
+def read_recipe(path, overrides=()):
+    """The recipe at `path` as TOML data, with `overrides` ((dotted key, value), ...) applied,
+    type-checked against the schema (raw values are returned, for hashing and re-building)."""
+    data = _parse_toml(path)
+    for key, value in overrides:
+        set_key(path, data, key, value)
+    _check(data, SCHEMA, "", _Builder(path).fail)
+    return data
+
+
+def load_recipe(path, size=None, overrides=(), data=None):
+    """Scene model of the recipe at `path` (or its already-read `data`), validated; `size` (w, h)
+    overrides [render]."""
+    builder = _Builder(path)
+    data = read_recipe(path, overrides) if data is None else data
     scene = builder.scene(_check(data, SCHEMA, "", builder.fail))
     if size is not None:
         scene.render.width, scene.render.height = size

@@ -1,0 +1,1 @@
+"""Batches of renders (scene × variant × engine) on Dask, from one laptop to a render farm."""

@@ -1,0 +1,111 @@
+"""Run a batch of jobs on Dask and gather the results into the output folder as they arrive.
+
+By default a local cluster of `jobs` worker processes with one thread each (one Blender per
+process); with `scheduler` ("tcp://host:port") an existing cluster whose workers have Ombrage
+installed and see the scene files at the same paths. A worker that dies has its renders
+rescheduled by Dask (up to `distributed.scheduler.allowed-failures` times); outputs already
+written stay; jobs whose outputs are up to date (same hash) are not submitted again."""
+
+import json
+import logging
+import os
+import sys
+from contextlib import contextmanager
+from pathlib import Path
+
+from ..files import write_text
+from ..imageio import write_exr, write_png
+from ..recipe import RecipeError
+from .jobs import job_hash, ombrage_version
+from .work import failed, render_job
+
+
+def sidecar(out, job):
+    return Path(out) / f"{job.stem}.json"
+
+
+def _stored(out, job, digest):
+    """The recorded result of `job` when its EXR, PNG and sidecar are there with this hash."""
+    path = sidecar(out, job)
+    try:
+        record = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    complete = all((Path(out) / f"{job.stem}.{ext}").is_file() for ext in ("exr", "png"))
+    return {**record, "skipped": True} if complete and record.get("hash") == digest and not record["error"] else None
+
+
+def _store(out, job, digest, result):
+    """Write the image (EXR then PNG) and, last, the sidecar that marks them complete."""
+    image = result.pop("image")
+    if image is not None:
+        write_exr(Path(out) / f"{job.stem}.exr", image)
+        write_png(Path(out) / f"{job.stem}.png", image)
+    record = {"name": job.name, "engine": job.engine, "overrides": [list(o) for o in job.overrides],
+              "hash": digest, **result, "skipped": False}
+    write_text(sidecar(out, job), json.dumps(record, indent=1))
+    return record
+
+
+@contextmanager
+def client(jobs=None, scheduler=None):
+    """A Dask client: on `scheduler`, or on a local cluster of `jobs` single-threaded processes."""
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler:
+        try:
+            c = Client(scheduler, timeout="10s")
+        except OSError as e:
+            raise OSError(f"--scheduler {scheduler}: cannot connect: {e}") from None
+        with c:
+            yield c
+        return
+    with LocalCluster(n_workers=jobs or os.cpu_count(), threads_per_worker=1, processes=True,
+                      dashboard_address=None, silence_logs=logging.ERROR) as cluster, Client(cluster) as c:
+        yield c
+
+
+def _progress(total, done, desc):
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=done, desc=desc, unit="render", file=sys.stderr, disable=None,
+                dynamic_ncols=True)
+
+
+def run(jobs, out, n_jobs=None, scheduler=None, desc="render"):
+    """{job: record} for every job (rendered now, or up to date), and whether Ctrl-C stopped the
+    batch (what finished before it is kept and returned)."""
+    from dask.distributed import as_completed
+
+    release = ombrage_version()
+    digests, records = {}, {}
+    for job in jobs:
+        try:
+            digests[job] = job_hash(job, release)
+        except RecipeError as e:  # a variant the schema refuses: reported, the others go on
+            records[job] = _store(out, job, None, failed(str(e), "input"))
+            continue
+        if (record := _stored(out, job, digests[job])) is not None:
+            records[job] = record
+    todo = [job for job in jobs if job not in records]
+    interrupted = False
+    with _progress(len(jobs), len(records), desc) as bar:
+        if not todo:
+            return records, interrupted
+        with client(n_jobs, scheduler) as c:
+            futures = {c.submit(render_job, job, key=f"{job.stem}-{digests[job][:12]}", pure=False): job
+                       for job in todo}
+            try:
+                for future in as_completed(futures):
+                    job = futures[future]
+                    try:
+                        result = future.result()
+                    except Exception as e:  # the task's workers kept dying (KilledWorker)
+                        result = failed(f"lost its worker: {e}", "engine")
+                    records[job] = _store(out, job, digests[job], result)
+                    bar.set_postfix_str(job.stem)
+                    bar.update()
+            except KeyboardInterrupt:
+                interrupted = True
+                c.cancel(list(futures))
+    return records, interrupted

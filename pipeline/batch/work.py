@@ -1,0 +1,67 @@
+"""What a worker does with one job: load the recipe, render it with the engine, and return the
+image to the client (which writes it), or the error, as a plain dict. Runs in Dask workers."""
+
+import os
+import threading
+import time
+import traceback
+
+from ..meshes.files import MeshFileError
+from ..recipe import RecipeError, load_recipe
+from ..scene import SceneError
+
+INPUT_ERRORS = (RecipeError, SceneError, MeshFileError, OSError)
+_BLENDER = threading.Lock()  # bpy is one Blender per process: never two renders at once
+_QUIET = []
+
+
+def _quiet(log_dir, name):
+    """Send this worker process's output (Blender's "Saved: ..." lines, GL notes) to a log file."""
+    if log_dir and not _QUIET:
+        os.makedirs(log_dir, exist_ok=True)
+        log = os.open(os.path.join(log_dir, f"worker-{os.getpid()}.log"), os.O_WRONLY | os.O_CREAT | os.O_APPEND)
+        os.dup2(log, 1)
+        os.dup2(log, 2)
+        _QUIET.append(log)
+    print(f"--- {name}", flush=True)
+
+
+def _image(job):
+    """(image, build seconds, render seconds) of a job."""
+    t0 = time.perf_counter()
+    model = load_recipe(job.recipe, size=job.size, overrides=job.overrides)
+    if job.engine == "numpy":
+        from ..raster import render
+
+        t1 = time.perf_counter()
+        return render(model), t1 - t0, time.perf_counter() - t1
+    with _BLENDER:
+        import bpy
+
+        from ..blender import build
+        from ..blender.render import render_image
+
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+        bscene = build.build_scene(model)
+        t1 = time.perf_counter()
+        return render_image(bscene, job.engine), t1 - t0, time.perf_counter() - t1
+
+
+def failed(error, kind):
+    """The result of a job that produced no image."""
+    return {"image": None, "error": error, "kind": kind, "build_seconds": 0.0, "seconds": 0.0, "worker": None}
+
+
+def render_job(job):
+    """{"image": (H, W, 4) float32 or None, "error": one line or None, "kind": "input" | "engine",
+    "build_seconds", "seconds", "worker"} for `job`; never raises, so one failure stops nothing."""
+    _quiet(job.log_dir, job.stem)
+    result = {**failed(None, None), "worker": f"{os.uname().nodename}:{os.getpid()}"}
+    try:
+        result["image"], result["build_seconds"], result["seconds"] = _image(job)
+    except INPUT_ERRORS as e:
+        result.update(error=str(e), kind="input")
+    except Exception as e:  # an engine failing: reported with the job, the batch goes on
+        traceback.print_exc()
+        result.update(error=f"{job.engine} failed: {type(e).__name__}: {e}", kind="engine")
+    return result

@@ -1,0 +1,1 @@
+"""Engine comparisons: per-pair metrics, contact sheets and the HTML report."""

@@ -1,0 +1,105 @@
+"""`ombrage compare` and `ombrage gallery`: render scenes with several engines as one batch, then
+measure every pair of engines and write DIR/metrics.json and DIR/report.html."""
+
+import json
+import time
+from itertools import combinations
+from pathlib import Path
+
+from ..batch.jobs import ENGINES, Job, ombrage_version
+from ..batch.run import run
+from ..files import check_writable, write_text
+from ..imageio import read_image, write_uint8
+from ..recipe import RecipeError, load_recipe, read_recipe
+from .metrics import measure, thresholds
+from .report import write_report
+
+
+def scene_names(paths):
+    """{name: recipe path}: recipes read (a bad one fails the command now, before any render)."""
+    names = {}
+    for path in paths:
+        if Path(path).suffix != ".toml":
+            raise RecipeError(f"{path}: not a scene recipe (.toml)")
+        load_recipe(path)
+        name = Path(path).stem
+        if name in names:
+            raise RecipeError(f"{path}: a second scene named {name!r} (first: {names[name]})")
+        names[name] = str(Path(path).resolve())
+    return names
+
+
+def _pairs(entry, data, images):
+    """{"a/b": metrics} for each pair of engines that both rendered; maps written beside."""
+    done = [e for e, r in entry["engines"].items() if not r["error"]]
+    pairs = {}
+    for a, b in combinations(done, 2):
+        ia, ib = (read_image(images / f"{entry['scene']}.{e}.exr") for e in (a, b))
+        metrics, maps = measure(ia, ib, thresholds(data, f"{a}_{b}"))
+        for kind, pixels in maps.items():
+            rel = f"images/{entry['scene']}.{a}-{b}.{kind}.png"
+            write_uint8(images.parent / rel, pixels)
+            metrics[f"{kind}_png"] = rel
+        pairs[f"{a}/{b}"] = metrics
+    return pairs
+
+
+def _status(entry, engines):
+    if any(r["error"] for r in entry["engines"].values()):
+        return "error"
+    if len(entry["engines"]) < len(engines):
+        return "incomplete"
+    return "pass" if all(m["passed"] for m in entry["pairs"].values()) else "fail"
+
+
+def _entries(names, engines, records, images):
+    by_name = {}
+    for job, record in records.items():
+        by_name.setdefault(job.name, {})[job.engine] = {**record, "png": f"images/{job.stem}.png"}
+    entries = []
+    for name, recipe in names.items():
+        if name not in by_name:
+            continue  # interrupted before any of its renders finished
+        entry = {"scene": name, "recipe": recipe,
+                 "engines": {e: by_name[name][e] for e in engines if e in by_name[name]}}
+        entry["pairs"] = _pairs(entry, read_recipe(recipe), images)
+        entry["status"] = _status(entry, engines)
+        entries.append(entry)
+    return entries
+
+
+def _summary_table(entries):
+    lines = [f"{'scene':<28} {'pair':<14} {'max/255':>8} {'over %':>8} {'FLIP':>7}  status"]
+    for e in entries:
+        for pair, m in e["pairs"].items():
+            lines.append(f"{e['scene']:<28} {pair:<14} {m['max_display']:8.2f} {100 * m['over']:8.3f} "
+                         f"{m['flip']:7.4f}  {'ok' if m['passed'] else 'BEYOND THRESHOLD'}")
+        for engine, r in e["engines"].items():
+            if r["error"]:
+                lines.append(f"{e['scene']:<28} {engine:<14} failed: {r['error']}")
+    return "\n".join(lines)
+
+
+def compare(paths, engines, out, n_jobs=None, scheduler=None, title="Ombrage comparison"):
+    """Render, measure, report; returns (entries, interrupted)."""
+    for engine in engines:
+        if engine not in ENGINES:
+            raise RecipeError(f"--engines: unknown engine {engine!r} (expected {', '.join(ENGINES)})")
+    names = scene_names(paths)
+    out = Path(out)
+    check_writable(out)
+    log_dir = None if scheduler else str(out / "logs")
+    jobs = [Job(recipe, e, name, log_dir=log_dir) for name, recipe in names.items() for e in engines]
+    started = time.time()
+    records, interrupted = run(jobs, out / "images", n_jobs, scheduler, desc="compare")
+    entries = _entries(names, engines, records, out / "images")
+    failures = sum(e["status"] != "pass" for e in entries)
+    summary = (f"{len(entries)} scenes × {', '.join(engines)} · {failures} not passing · "
+               f"{time.time() - started:.0f} s · Ombrage {ombrage_version()}"
+               + (" · INTERRUPTED: only what finished is shown" if interrupted else ""))
+    write_text(out / "metrics.json", json.dumps({"summary": summary, "engines": engines, "scenes": entries},
+                                                indent=1, default=str))
+    write_report(out / "report.html", title, entries, summary)
+    print(_summary_table(entries))
+    print(f"report -> {out / 'report.html'}, metrics -> {out / 'metrics.json'}")
+    return entries, interrupted
