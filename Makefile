@@ -14,7 +14,7 @@ $(LTS)/.installed: requirements/lock-py311-lts.txt pyproject.toml tools/make-ven
 	tools/make-venv $(LTS) 3.11 requirements/lock-py311-lts.txt
 
 demo: $(VENV)/.installed
-	$(VENV)/bin/ombrage render scenes/demo.toml --out out/demo
+	$(VENV)/bin/ombrage gallery --out out/demo
 
 # Everything runs twice: bpy 5.3 (Python 3.13, NumPy 2) and the bpy 4.5 LTS compatibility run
 # (Python 3.11, NumPy 1.26, engine id BLENDER_EEVEE_NEXT), extension build and install included.
