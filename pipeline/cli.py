@@ -84,21 +84,33 @@ def _engines(text):
     return [e.strip() for e in text.split(",") if e.strip()]
 
 
-def _batch_exit(entries, interrupted):
-    """Exit status of a batch: bad input in any job wins, then mismatches and failed renders."""
+def _batch_exit(records, passed, interrupted):
+    """Exit status of a batch: Ctrl-C, then bad input in any job, then failed renders or mismatches."""
     if interrupted:
-        print("ombrage: interrupted: finished renders and the report for them are kept", file=sys.stderr)
+        print("ombrage: interrupted: the finished renders (and their report) are kept", file=sys.stderr)
         return EXIT_INTERRUPTED
-    kinds = {r["kind"] for e in entries for r in e["engines"].values() if r["error"]}
+    kinds = {r["kind"] for r in records if r["error"]}
     if "input" in kinds:
         return EXIT_BAD_INPUT
-    return EXIT_OK if all(e["status"] == "pass" for e in entries) else EXIT_MISMATCH
+    return EXIT_OK if passed and not kinds else EXIT_MISMATCH
+
+
+def _compare_exit(entries, interrupted):
+    records = [r for e in entries for r in e["engines"].values()]
+    return _batch_exit(records, all(e["status"] == "pass" for e in entries), interrupted)
 
 
 def compare_command(args):
     from .compare.session import compare
 
-    return _batch_exit(*compare(args.scenes, args.engines, args.out, args.jobs, args.scheduler))
+    return _compare_exit(*compare(args.scenes, args.engines, args.out, args.jobs, args.scheduler))
+
+
+def sweep_command(args):
+    from .batch.sweep import sweep
+
+    records, interrupted = sweep(args.scene, args.set, args.engines, args.out, args.jobs, args.scheduler)
+    return _batch_exit(records.values(), True, interrupted)
 
 
 def gallery_command(args):
@@ -107,7 +119,7 @@ def gallery_command(args):
     scenes = sorted(Path(args.scenes).glob("*.toml"))
     if not scenes:
         raise RecipeError(f"{args.scenes}: no scene recipes (*.toml) here")
-    return _batch_exit(*compare(scenes, args.engines, args.out, args.jobs, args.scheduler,
+    return _compare_exit(*compare(scenes, args.engines, args.out, args.jobs, args.scheduler,
                                 title="Ombrage — the course's figures"))
 
 
@@ -168,6 +180,17 @@ def parser():
         c.add_argument("--out", default=f"out/{name}", help=f"output folder (default out/{name})")
         _batch_options(c)
         c.set_defaults(func=compare_command if name == "compare" else gallery_command)
+    w = sub.add_parser("sweep", help="render the grid of a scene's variants and a labelled contact sheet per engine",
+                       description="Each --set KEY=V1,V2,... is an axis of the grid (KEY as in the recipe, array "
+                                   "entries by index: objects.0.material.shininess=4,16,64; values written as in "
+                                   "TOML). The first axis gives the sheet's columns, the others its rows. Renders "
+                                   "go to OUT/images, sheets to OUT/<scene>.<engine>.sheet.png.")
+    w.add_argument("scene", metavar="SCENE", help="a scene recipe (.toml)")
+    w.add_argument("--set", action="append", default=[], metavar="KEY=V1,V2,...", help="an axis (repeatable)")
+    w.add_argument("--engines", type=_engines, default=["numpy"], help="comma-separated engines (default numpy)")
+    w.add_argument("--out", default="out/sweep", help="output folder (default out/sweep)")
+    _batch_options(w)
+    w.set_defaults(func=sweep_command)
     return p
 
 

@@ -25,7 +25,7 @@ def ombrage_version():
     return f"{release}+{code.hexdigest()[:12]}"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # identity: override values may be lists
 class Job:
     recipe: str  # absolute path of the scene recipe
     engine: str
