@@ -58,11 +58,44 @@ def _render(engine, model, bscene, exr):
     return render_image(bscene, engine, exr)
 
 
+USD_SUFFIXES = (".usda", ".usdc", ".usd")
+
+
+def _render_stage(path, args):
+    """A USD stage rendered by the NumPy engine, read with usd-core (no bpy)."""
+    from .usd.read import scene_from_stage
+
+    if args.engine != ["numpy"] or args.blend:
+        raise RecipeError(f"{path}: a USD stage renders with --engine numpy only (import it into Blender for the others)")
+    model = scene_from_stage(path)
+    if args.size:
+        model.render.width, model.render.height = args.size
+    stem = Path(args.out) / f"{Path(path).stem}.numpy"
+    image = render(model)
+    write_exr(f"{stem}.exr", image)
+    write_png(f"{stem}.png", image)
+    print(f"{path}: numpy -> {stem}.exr, {stem}.png")
+
+
+def export_command(args):
+    from .blender.usd_export import export_usd
+
+    if Path(args.scene).suffix == ".blend" and not Path(args.scene).is_file():
+        raise RecipeError(f"{args.scene}: no such .blend file")
+    model = None if Path(args.scene).suffix == ".blend" else load_recipe(args.scene, size=args.size)
+    path = export_usd(_blender_scene(args.scene, model, None), args.usd)
+    print(f"{args.scene}: USD -> {path}")
+    return EXIT_OK
+
+
 def render_command(args):
     out = Path(args.out)
     if args.blend and len(args.scenes) > 1:
         raise RecipeError("--blend: give one scene to save")
     for path in args.scenes:
+        if Path(path).suffix in USD_SUFFIXES:
+            _render_stage(path, args)
+            continue
         is_blend = Path(path).suffix == ".blend"
         if is_blend and not Path(path).is_file():
             raise RecipeError(f"{path}: no such .blend file")
@@ -146,7 +179,8 @@ def parser():
                        description="Render each scene with each engine into OUT/<scene>.<engine>.exr/.png. Cycles "
                                    "and EEVEE render the recipe built as a Blender scene, with one sample at each "
                                    "pixel centre (comparable with NumPy pixel by pixel).")
-    r.add_argument("scenes", nargs="+", metavar="SCENE", help="a recipe (.toml) or a .blend file")
+    r.add_argument("scenes", nargs="+", metavar="SCENE", help="a recipe (.toml), a .blend file or a USD stage "
+                                                               "(.usda/.usdc/.usd, NumPy engine)")
     r.add_argument("--engine", action="append", choices=ENGINES, help="engine (repeatable; default numpy)")
     r.add_argument("--blend", metavar="OUT.blend", help="save the Blender scene built from the recipe")
     r.add_argument("--out", default="out", help="output folder (default: out)")
@@ -180,6 +214,14 @@ def parser():
         c.add_argument("--out", default=f"out/{name}", help=f"output folder (default out/{name})")
         _batch_options(c)
         c.set_defaults(func=compare_command if name == "compare" else gallery_command)
+    x = sub.add_parser("export", help="export a scene to USD (UsdPreviewSurface + the course's exact parameters)",
+                       description="Build the scene in Blender, export it with Blender's USD exporter, then add each "
+                                   "Ombrage material as a UsdPreviewSurface and the course's parameters as ombrage: "
+                                   "attributes (docs/usd.md). `ombrage render OUT.usda` renders the stage again.")
+    x.add_argument("scene", metavar="SCENE", help="a recipe (.toml) or a .blend file")
+    x.add_argument("--usd", required=True, metavar="OUT.usda|OUT.usdc", help="the stage to write")
+    x.add_argument("--size", type=_size, help="override the recipe's size, e.g. 640x480")
+    x.set_defaults(func=export_command)
     w = sub.add_parser("sweep", help="render the grid of a scene's variants and a labelled contact sheet per engine",
                        description="Each --set KEY=V1,V2,... is an axis of the grid (KEY as in the recipe, array "
                                    "entries by index: objects.0.material.shininess=4,16,64; values written as in "

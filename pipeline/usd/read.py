@@ -1,0 +1,249 @@
+"""A USD stage as a scene model, with no bpy: exactly, from the `ombrage:` attributes of a stage
+Ombrage exported; approximately, from UsdPreviewSurface and UsdLux, for a stage another tool
+wrote (each approximation named in a warning)."""
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from .. import scene as S
+from ..models import Terms
+from ..texture import Sampler
+from ..texture.images import load_texture
+from .schema import NS, WRAP_FROM_USD, from_gf, shininess
+
+LIGHT_KINDS = {"SphereLight": "point", "DistantLight": "sun"}
+
+
+class StageError(OSError):
+    """A stage that cannot be read."""
+
+
+def _get(prim, name, default=None):
+    attr = prim.GetAttribute(NS + name)
+    value = attr.Get() if attr and attr.HasAuthoredValue() else None
+    return default if value is None else value
+
+
+def _vec(value):
+    return np.array(value, float)
+
+
+def _world(prim):
+    from pxr import Usd, UsdGeom
+
+    return from_gf(UsdGeom.Xformable(prim).ComputeLocalToWorldTransform(Usd.TimeCode.Default()))
+
+
+def _render(root, notes):
+    if not root or _get(root, "render:width") is None:
+        notes.append("image size 640 × 480 at one sample per pixel, black background and no ambient light "
+                     "(no ombrage:render / ombrage:ambient attributes)")
+        return S.RenderSettings(width=640, height=480, background=np.zeros(3)), S.Ambient()
+    return (S.RenderSettings(width=_get(root, "render:width"), height=_get(root, "render:height"),
+                             background=_vec(_get(root, "render:background")),
+                             supersample=_get(root, "render:supersample"), transparent=_get(root, "render:transparent")),
+            S.Ambient(color=_vec(_get(root, "ambient:color")), intensity=float(_get(root, "ambient:intensity"))))
+
+
+def _camera(stage, render, notes):
+    from pxr import UsdGeom
+
+    cameras = [p for p in stage.Traverse() if p.IsA(UsdGeom.Camera)]
+    if not cameras:
+        notes.append("the default camera (the stage has none)")
+        return S.Camera()
+    prim = next((p for p in cameras if _get(p, "camera")), cameras[0])
+    m = _world(prim)
+    m[:3, :3] /= np.linalg.norm(m[:3, :3], axis=0)
+    if _get(prim, "fov") is not None:
+        return S.Camera(matrix=m, projection=_get(prim, "projection"), fov=_get(prim, "fov"),
+                        ortho_scale=_get(prim, "orthoScale"), shift=tuple(_get(prim, "shift")),
+                        clip_start=_get(prim, "clip")[0], clip_end=_get(prim, "clip")[1])
+    cam = UsdGeom.Camera(prim).GetCamera()
+    aperture = max(cam.horizontalAperture, cam.verticalAperture) if render.width >= render.height else \
+        min(cam.horizontalAperture, cam.verticalAperture)
+    near, far = cam.clippingRange.min, cam.clippingRange.max
+    if cam.projection == cam.Orthographic:
+        return S.Camera(matrix=m, projection="orthographic", ortho_scale=aperture / 10, clip_start=near, clip_end=far)
+    return S.Camera(matrix=m, fov=2 * np.arctan(0.5 * aperture / cam.focalLength), clip_start=near, clip_end=far)
+
+
+def _light(prim, notes):
+    m = _world(prim)
+    direction = -m[:3, 2] / np.linalg.norm(m[:3, 2])
+    kind = _get(prim, "type")
+    if kind is not None:
+        halo = _get(prim, "halo:radius")
+        return S.Light(name=prim.GetName(), type=kind, color=_vec(_get(prim, "color")),
+                       intensity=_get(prim, "intensity"), position=m[:3, 3].copy(), direction=direction,
+                       attenuation=tuple(_get(prim, "attenuation")), spot_angle=_get(prim, "spotAngle"),
+                       spot_exponent=_get(prim, "spotExponent"),
+                       halo=None if halo is None else S.Halo(halo, _get(prim, "halo:strength")))
+    kind = LIGHT_KINDS.get(prim.GetTypeName())
+    if kind is None:
+        notes.append(f"light {prim.GetPath()}: a {prim.GetTypeName()} is left out (the course has point, spot "
+                     "and sun lights)")
+        return None
+    from pxr import UsdLux
+
+    light = UsdLux.LightAPI(prim)
+    intensity = (light.GetIntensityAttr().Get() or 1.0) * 2 ** (light.GetExposureAttr().Get() or 0.0)
+    color = light.GetColorAttr().Get()
+    angle = prim.GetAttribute("inputs:shaping:cone:angle").Get() if kind == "point" else None
+    notes.append(f"light {prim.GetPath()}: I_l = colour × intensity × 2^exposure ({intensity:g}), no attenuation")
+    return S.Light(name=prim.GetName(), type="spot" if angle else kind, color=_vec(color if color else (1, 1, 1)),
+                   intensity=float(intensity), position=m[:3, 3].copy(), direction=direction,
+                   spot_angle=np.radians(angle) if angle else np.radians(30.0))
+
+
+def _input(shader, name, default):
+    """A UsdPreviewSurface input's value, following a connection to a UsdUVTexture's fallback."""
+    value = shader.GetInput(name)
+    if not value:
+        return default
+    v = value.Get()
+    return default if v is None else v
+
+
+def _texture_map(shader, base):
+    prim = shader.GetPrim()
+    file = shader.GetInput("file").Get()
+    sampler = Sampler(wrap_s=WRAP_FROM_USD[_input(shader, "wrapS", "repeat")],
+                      wrap_t=WRAP_FROM_USD[_input(shader, "wrapT", "repeat")],
+                      min_filter=_get(prim, "minFilter", "linear_mipmap_linear"), mag_filter=_get(prim, "magFilter", "linear"),
+                      lod_bias=_get(prim, "lodBias", 0.0), min_lod=_get(prim, "minLod", -1000.0),
+                      max_lod=_get(prim, "maxLod", 1000.0))
+    return S.TextureMap(load_texture(file.path, base=base), sampler, modulate_ambient=_get(prim, "modulateAmbient", True),
+                        show_levels=_get(prim, "showLevels", False), blend=_get(prim, "blend", "multiply"),
+                        strength=_get(prim, "strength", 1.0))
+
+
+def _shaders(material_prim):
+    from pxr import UsdShade
+
+    return [UsdShade.Shader(p) for p in material_prim.GetChildren() if p.IsA(UsdShade.Shader)]
+
+
+def _material(prim, base, notes):
+    """The scene model's material of a Material prim (None: unbound)."""
+    if prim is None:
+        return S.Material(name="default", model="ambient_diffuse", ambient=np.full(3, 0.8), diffuse=np.full(3, 0.8))
+    shaders = _shaders(prim)
+    textures = {_get(s.GetPrim(), "kind"): _texture_map(s, base) for s in shaders
+                if s.GetIdAttr().Get() == "UsdUVTexture" and _get(s.GetPrim(), "kind")}
+    if _get(prim, "model") is not None:
+        terms = _get(prim, "terms")
+        return S.Material(name=prim.GetName(), model=_get(prim, "model"),
+                          terms=None if terms is None else Terms(**{t: t in terms for t in Terms.__dataclass_fields__}),
+                          specular_law=_get(prim, "specularLaw"), ambient=_vec(_get(prim, "ambient")),
+                          diffuse=_vec(_get(prim, "diffuse")), specular=_vec(_get(prim, "specular")),
+                          shininess=float(_get(prim, "shininess")), emission=_vec(_get(prim, "emission")),
+                          alpha=float(_get(prim, "alpha")), textures=textures)
+    surface = next((s for s in shaders if s.GetIdAttr().Get() == "UsdPreviewSurface"), None)
+    if surface is None:
+        notes.append(f"material {prim.GetPath()}: no UsdPreviewSurface, grey Lambert")
+        return _material(None, base, notes)
+    diffuse = _vec(_input(surface, "diffuseColor", (0.18, 0.18, 0.18)))
+    specular = _vec(_input(surface, "specularColor", (0, 0, 0))) if _input(surface, "useSpecularWorkflow", 0) \
+        else np.full(3, 0.04)
+    rough = float(_input(surface, "roughness", 0.5))
+    notes.append(f"material {prim.GetPath()}: Blinn-Phong with p_a = p_d = diffuseColor, p_s = specularColor "
+                 f"(0.04 in the metallic workflow), n = 2/roughness⁴ − 2 = {shininess(rough):.3g}")
+    return S.Material(name=prim.GetName(), model="blinn_phong", ambient=diffuse, diffuse=diffuse, specular=specular,
+                      shininess=shininess(rough), emission=_vec(_input(surface, "emissiveColor", (0, 0, 0))),
+                      alpha=float(_input(surface, "opacity", 1.0)))
+
+
+def _corner_values(primvar, counts, indices):
+    """A primvar's values per face-vertex (corner), whatever its interpolation; None if absent."""
+    if not primvar or not primvar.HasValue():
+        return None
+    values = np.array(primvar.ComputeFlattened(), float)
+    interpolation = primvar.GetInterpolation()
+    if interpolation == "faceVarying":
+        return values
+    if interpolation in ("vertex", "varying"):
+        return values[indices]
+    if interpolation == "uniform":
+        return np.repeat(values, counts, axis=0)
+    return np.broadcast_to(values.reshape(1, -1), (len(indices), values.shape[-1] if values.ndim > 1 else 1))
+
+
+def fan(counts):
+    """(triangle corners (T, 3) as face-vertex indices, polygon of each triangle): a fan from each
+    polygon's first corner, as Blender splits quads into loop triangles."""
+    counts = np.asarray(counts, np.int64)
+    starts = np.cumsum(counts) - counts
+    n = np.maximum(counts - 2, 0)
+    polygon = np.repeat(np.arange(len(counts)), n)
+    j = np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)
+    first = starts[polygon]
+    return np.stack([first, first + j + 1, first + j + 2], 1), polygon
+
+
+def _mesh(prim, materials_of, base, notes):
+    from pxr import UsdGeom, UsdShade
+
+    mesh = UsdGeom.Mesh(prim)
+    counts = np.array(mesh.GetFaceVertexCountsAttr().Get(), np.int64)
+    indices = np.array(mesh.GetFaceVertexIndicesAttr().Get(), np.int64)
+    corners, polygon = fan(counts)
+    if mesh.GetOrientationAttr().Get() == "leftHanded":
+        corners = corners[:, ::-1]
+    primvars = UsdGeom.PrimvarsAPI(prim)
+    normals = primvars.GetPrimvar("normals") if primvars.HasPrimvar("normals") else None
+    normal_values = _corner_values(normals, counts, indices) if normals else None
+    if normal_values is None and mesh.GetNormalsAttr().HasValue():
+        raw = np.array(mesh.GetNormalsAttr().Get(), float)
+        normal_values = raw if len(raw) == len(indices) else raw[indices]
+    uvs = _corner_values(primvars.GetPrimvar("st"), counts, indices) if primvars.HasPrimvar("st") else None
+    binding = UsdShade.MaterialBindingAPI(prim)
+    bound = binding.ComputeBoundMaterial()[0]
+    slots, face_material = [materials_of(bound.GetPrim() if bound else None)], np.zeros(len(counts), np.int64)
+    for i, subset in enumerate(binding.GetMaterialBindSubsets(), start=1):
+        material = UsdShade.MaterialBindingAPI(subset.GetPrim()).ComputeBoundMaterial()[0]
+        slots.append(materials_of(material.GetPrim() if material else None))
+        face_material[np.array(subset.GetIndicesAttr().Get(), np.int64)] = i
+    return S.Mesh(np.array(mesh.GetPointsAttr().Get(), float), indices[corners], polygons=polygon,
+                  normals=None if normal_values is None else normal_values[corners],
+                  uvs=None if uvs is None else uvs[corners], material=face_material[polygon]), slots
+
+
+def scene_from_stage(path):
+    """The scene model of the USD stage at `path`; warns, in one message, what was approximated."""
+    from pxr import Usd, UsdGeom, UsdLux
+
+    if not Path(path).is_file():
+        raise StageError(f"{path}: no such USD stage")
+    stage = Usd.Stage.Open(str(path))
+    if stage is None:
+        raise StageError(f"{path}: not a readable USD stage")
+    notes, base = [], Path(path).resolve().parent
+    render, ambient = _render(stage.GetDefaultPrim(), notes)
+    scene = S.Scene(render=render, camera=_camera(stage, render, notes), ambient=ambient)
+    materials = {}
+
+    def materials_of(prim):
+        key = None if prim is None else prim.GetPath()
+        if key not in materials:
+            materials[key] = _material(prim, base, notes)
+        return materials[key]
+
+    for prim in stage.Traverse():
+        if not UsdGeom.Imageable(prim) or UsdGeom.Imageable(prim).ComputeVisibility() == UsdGeom.Tokens.invisible:
+            continue
+        if prim.HasAPI(UsdLux.LightAPI) or prim.IsA(UsdLux.BoundableLightBase) or prim.IsA(UsdLux.NonboundableLightBase):
+            light = _light(prim, notes)
+            if light is not None:
+                scene.lights.append(light)
+        elif prim.IsA(UsdGeom.Mesh):
+            mesh, slots = _mesh(prim, materials_of, base, notes)
+            if len(mesh.triangles):
+                scene.objects.append(S.Object(name=prim.GetName(), mesh=mesh, matrix=_world(prim), materials=slots,
+                                              shading=_get(prim, "shading", "phong"),
+                                              interpolation=_get(prim, "interpolation", "perspective")))
+    if notes:
+        warnings.warn(f"{path}: not an Ombrage stage, approximated: " + "; ".join(dict.fromkeys(notes)))
+    return scene.validate()

@@ -1,0 +1,164 @@
+"""Add to a stage Blender's USD exporter wrote what it cannot write itself: each Ombrage material
+as a UsdPreviewSurface network (texture files beside the stage) and the course's exact parameters
+as `ombrage:` attributes on the root, the camera, the lights, the meshes and the materials."""
+
+import re
+from pathlib import Path
+
+import numpy as np
+
+from ..imageio import write_exr
+from .schema import NS, SURFACE_INPUTS, WRAP_TO_USD, roughness
+
+
+def _set(prim, name, type_name, value):
+    from pxr import Sdf
+
+    attr = prim.CreateAttribute(NS + name, getattr(Sdf.ValueTypeNames, type_name))
+    attr.Set(value.tolist() if isinstance(value, np.ndarray) else value)
+
+
+def by_object(stage):
+    """{Blender object name: its exported prim (the Xform's child of the same kind)}."""
+    found = {}
+    for prim in stage.Traverse():
+        name = prim.GetAttribute("userProperties:blender:object_name")
+        if name and name.Get() is not None:
+            children = prim.GetChildren()
+            found[name.Get()] = children[0] if len(children) == 1 else prim
+    return found
+
+
+def _root(root, scene):
+    r = scene.render
+    _set(root, "render:width", "Int", r.width)
+    _set(root, "render:height", "Int", r.height)
+    _set(root, "render:supersample", "Int", r.supersample)
+    _set(root, "render:transparent", "Bool", r.transparent)
+    _set(root, "render:background", "Color3f", tuple(map(float, r.background)))
+    _set(root, "ambient:color", "Color3f", tuple(map(float, scene.ambient.color)))
+    _set(root, "ambient:intensity", "Float", float(scene.ambient.intensity))
+
+
+def _camera(prim, camera):
+    _set(prim, "camera", "Bool", True)  # the one the scene renders through
+    _set(prim, "projection", "Token", camera.projection)
+    _set(prim, "fov", "Double", float(camera.fov))
+    _set(prim, "orthoScale", "Double", float(camera.ortho_scale))
+    _set(prim, "shift", "Double2", tuple(map(float, camera.shift)))
+    _set(prim, "clip", "Double2", (float(camera.clip_start), float(camera.clip_end)))
+
+
+def _light(prim, light):
+    _set(prim, "type", "Token", light.type)
+    _set(prim, "color", "Color3f", tuple(map(float, light.color)))
+    _set(prim, "intensity", "Double", float(light.intensity))
+    _set(prim, "attenuation", "Double3", tuple(map(float, light.attenuation)))
+    _set(prim, "spotAngle", "Double", float(light.spot_angle))
+    _set(prim, "spotExponent", "Double", float(light.spot_exponent))
+    if light.halo is not None:
+        _set(prim, "halo:radius", "Double", float(light.halo.radius))
+        _set(prim, "halo:strength", "Double", float(light.halo.strength))
+
+
+def _texture_file(folder, material, kind, texture_map):
+    name = re.sub(r"[^A-Za-z0-9_.-]+", "_", f"{material.name}.{kind}")
+    path = Path(folder) / f"{name}.exr"
+    write_exr(path, np.ascontiguousarray(texture_map.texture.pixels[::-1]))  # files keep the top row first
+    return path
+
+
+def _texture(stage, material_path, st, kind, texture_map, file):
+    """A UsdUVTexture reading `file` with the map's wrap modes (and ombrage: for the rest)."""
+    from pxr import Sdf, UsdShade
+
+    tex = UsdShade.Shader.Define(stage, material_path.AppendChild(f"{kind.capitalize()}Texture"))
+    tex.CreateIdAttr("UsdUVTexture")
+    tex.CreateInput("file", Sdf.ValueTypeNames.Asset).Set(file)
+    tex.CreateInput("st", Sdf.ValueTypeNames.Float2).ConnectToSource(st.ConnectableAPI(), "result")
+    sampler = texture_map.sampler
+    tex.CreateInput("wrapS", Sdf.ValueTypeNames.Token).Set(WRAP_TO_USD[sampler.wrap_s])
+    tex.CreateInput("wrapT", Sdf.ValueTypeNames.Token).Set(WRAP_TO_USD[sampler.wrap_t])
+    tex.CreateInput("sourceColorSpace", Sdf.ValueTypeNames.Token).Set("raw")  # linear texels
+    prim = tex.GetPrim()
+    for name, value in (("kind", kind), ("minFilter", sampler.min_filter), ("magFilter", sampler.mag_filter),
+                        ("blend", texture_map.blend)):
+        _set(prim, name, "Token", value)
+    for name, value in (("lodBias", sampler.lod_bias), ("minLod", sampler.min_lod), ("maxLod", sampler.max_lod),
+                        ("strength", texture_map.strength)):
+        _set(prim, name, "Double", float(value))
+    _set(prim, "modulateAmbient", "Bool", texture_map.modulate_ambient)
+    _set(prim, "showLevels", "Bool", texture_map.show_levels)
+    return tex
+
+
+def _material(stage, prim, material, folder, stage_dir):
+    """Replace the exporter's network by a UsdPreviewSurface of the course's values."""
+    from pxr import Gf, Sdf, UsdShade
+
+    for child in prim.GetChildren():
+        stage.RemovePrim(child.GetPath())
+    path = prim.GetPath()
+    surface = UsdShade.Shader.Define(stage, path.AppendChild("PreviewSurface"))
+    surface.CreateIdAttr("UsdPreviewSurface")
+    inputs = {"diffuseColor": ("Color3f", Gf.Vec3f(*map(float, material.diffuse))),
+              "useSpecularWorkflow": ("Int", 1),
+              "specularColor": ("Color3f", Gf.Vec3f(*map(float, material.specular))),
+              "roughness": ("Float", roughness(material.shininess)), "opacity": ("Float", float(material.alpha)),
+              "emissiveColor": ("Color3f", Gf.Vec3f(*map(float, material.emission)))}
+    for name, (type_name, value) in inputs.items():
+        surface.CreateInput(name, getattr(Sdf.ValueTypeNames, type_name)).Set(value)
+    UsdShade.Material(prim).CreateSurfaceOutput().ConnectToSource(surface.ConnectableAPI(), "surface")
+    if material.textures:
+        st = UsdShade.Shader.Define(stage, path.AppendChild("TexCoord"))
+        st.CreateIdAttr("UsdPrimvarReader_float2")
+        st.CreateInput("varname", Sdf.ValueTypeNames.String).Set("st")
+    for kind, texture_map in material.textures.items():
+        file = "./" + _texture_file(folder, material, kind, texture_map).relative_to(stage_dir).as_posix()
+        tex = _texture(stage, path, st, kind, texture_map, file)
+        if kind in SURFACE_INPUTS:
+            single = kind == "alpha"
+            source = tex.CreateOutput("r" if single else "rgb", Sdf.ValueTypeNames.Float if single else Sdf.ValueTypeNames.Float3)
+            base = surface.GetInput(SURFACE_INPUTS[kind]) or surface.CreateInput(SURFACE_INPUTS[kind], Sdf.ValueTypeNames.Normal3f)
+            if kind == "normal":  # tangent-space texels in [0, 1] → [−1, 1]
+                tex.CreateInput("scale", Sdf.ValueTypeNames.Float4).Set(Gf.Vec4f(2, 2, 2, 1))
+                tex.CreateInput("bias", Sdf.ValueTypeNames.Float4).Set(Gf.Vec4f(-1, -1, -1, 0))
+            base.ConnectToSource(source)
+    _set(prim, "model", "Token", material.model)
+    if material.terms is not None:
+        _set(prim, "terms", "TokenArray", [t for t, on in vars(material.terms).items() if on])
+    if material.specular_law is not None:
+        _set(prim, "specularLaw", "Token", material.specular_law)
+    for name, value in (("ambient", material.ambient), ("diffuse", material.diffuse),
+                        ("specular", material.specular), ("emission", material.emission)):
+        _set(prim, name, "Color3f", tuple(map(float, value)))
+    _set(prim, "shininess", "Double", float(material.shininess))
+    _set(prim, "alpha", "Double", float(material.alpha))
+
+
+def annotate(path, scene, camera_name, hidden=()):
+    """Write Ombrage's attributes into the stage at `path` for `scene` (the scene model of what
+    Blender exported); `hidden`: object names whose prims are deactivated (the halo spheres)."""
+    from pxr import Usd
+
+    stage = Usd.Stage.Open(str(path))
+    prims = by_object(stage)
+    _root(stage.GetDefaultPrim(), scene)
+    if camera_name in prims:
+        _camera(prims[camera_name], scene.camera)
+    for light in scene.lights:
+        _light(prims[light.name], light)
+    for obj in scene.objects:
+        _set(prims[obj.name], "shading", "Token", obj.shading)
+        _set(prims[obj.name], "interpolation", "Token", obj.interpolation)
+    materials = {m.name: m for obj in scene.objects for m in obj.materials}
+    stage_dir = Path(path).resolve().parent
+    folder = stage_dir / f"{Path(path).stem}_textures"
+    for prim in [p for p in stage.Traverse() if p.GetTypeName() == "Material"]:
+        name = prim.GetAttribute("userProperties:blender:data_name")
+        if name and name.Get() in materials:
+            _material(stage, prim, materials[name.Get()], folder, stage_dir)
+    for name in hidden:
+        if name in prims:
+            prims[name].GetParent().SetActive(False)
+    stage.GetRootLayer().Save()
