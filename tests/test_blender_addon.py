@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from blender_helpers import bpy, fresh
+from pipeline_helpers import ROOT
 from ombrage.pipeline import scene as S
-from ombrage.pipeline.blender import groups, materials, shading, sync
+from ombrage.pipeline.blender import build, groups, materials, shading, sync
 from ombrage.pipeline.blender.extract import material_from_blender, ombrage_node
 from ombrage.pipeline.texture import Sampler, Texture
 
@@ -322,3 +323,18 @@ def test_uv_projection_along_the_camera_view(extension):
     assert bpy.ops.ombrage.uv_project(projection="planar", axis="view", uv_map="view") == {"FINISHED"}
     assert bpy.ops.ombrage.uv_project(projection="planar", axis="z", uv_map="top") == {"FINISHED"}
     assert np.allclose(_uv(obj, "view"), _uv(obj, "top"), atol=1e-6)
+
+
+def test_file_export_ombrage_usd(extension, tmp_path):
+    """File > Export > Ombrage USD writes the stage with the course's parameters."""
+    from pxr import Usd
+
+    from ombrage.pipeline.recipe import load_recipe
+
+    fresh()
+    build.build_scene(load_recipe(ROOT / "scenes" / "course" / "02-diffuse.toml"))
+    assert any(item.__name__ == "export_menu" for item in bpy.types.TOPBAR_MT_file_export._dyn_ui_initialize())
+    assert bpy.ops.ombrage.export_usd(filepath=str(tmp_path / "d.usda")) == {"FINISHED"}
+    stage = Usd.Stage.Open(str(tmp_path / "d.usda"))
+    models = {p.GetAttribute("ombrage:model").Get() for p in stage.Traverse() if p.GetTypeName() == "Material"}
+    assert models == {"diffuse"}

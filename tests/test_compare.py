@@ -1,0 +1,82 @@
+"""Metrics against hand computation, thresholds from recipes, the sweep grid and the contact sheet."""
+
+import numpy as np
+import pytest
+
+from ombrage.pipeline.batch.sheet import contact_sheet
+from ombrage.pipeline.batch.sweep import variants
+from ombrage.pipeline.compare.metrics import Thresholds, measure, thresholds
+from ombrage.pipeline.recipe import RecipeError, read_recipe
+
+
+def images():
+    a = np.zeros((4, 5, 4), np.float32)
+    a[..., 3] = 1.0
+    b = a.copy()
+    b[1, 2, 0] = 0.5
+    return a, b
+
+
+def test_metrics_by_hand():
+    a, b = images()
+    m, maps = measure(a, b)
+    # one channel of one of 20 pixels is off by 0.5: mean over 60 values, squared error 0.25
+    assert m["mae"] == pytest.approx(0.5 / 60)
+    assert m["rmse"] == pytest.approx((0.25 / 60) ** 0.5)
+    assert m["psnr"] == pytest.approx(10 * np.log10(240))
+    assert (m["max"], m["max_at"]) == (0.5, [2, 1])  # x = column 2, y = row 1 from the top
+    srgb_half = 1.055 * 0.5 ** (1 / 2.4) - 0.055  # 0.7354
+    assert m["max_display"] == pytest.approx(255 * srgb_half, rel=1e-5)
+    assert (m["over"], m["mask"], m["passed"]) == (0.05, 0.0, False)
+    assert maps["diff"][1, 2].tolist() == [255, 0, 0] and maps["diff"][0, 0].tolist() == [0, 0, 0]  # ×16, clipped
+    assert maps["flip"].shape == (4, 5, 3) and 0 < m["flip"] < 1
+
+
+def test_identical_images_and_coverage():
+    a, _ = images()
+    m, _ = measure(a, a)
+    assert (m["mae"], m["psnr"], m["flip"], m["passed"]) == (0.0, None, 0.0, True)
+    b = a.copy()
+    b[0, 0, 3] = 0.0  # one pixel of 20 covered by a only: 5 % > 0.5 %
+    m, _ = measure(a, b)
+    assert m["mask"] == pytest.approx(0.05) and m["covered"] == pytest.approx(19 / 20) and not m["passed"]
+    assert measure(a, b, Thresholds(mask=0.1))[0]["passed"]
+
+
+def test_thresholds_from_the_recipe(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text("[compare]\ntolerance = 4.0\n[compare.numpy_eevee]\nshare = 0.9\n")
+    data = read_recipe(path)
+    assert thresholds(data, "numpy_eevee") == Thresholds(tolerance=4.0, share=0.9, mask=0.005)
+    assert thresholds(data, "numpy_cycles") == Thresholds(tolerance=4.0, share=0.999, mask=0.005)
+    path.write_text("[compare.numpy_blender]\nshare = 0.9\n")
+    with pytest.raises(RecipeError, match=r"s.toml: compare.numpy_blender: unknown key"):
+        read_recipe(path)
+
+
+def test_sweep_grid(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text('[[objects]]\nmesh = "cube"\n')
+    grid = variants(path, ["objects.0.material.shininess=4,16", "objects.0.material.specular=[0,0,0],[1, 1, 1]"])
+    assert [o for o, _ in grid] == [
+        (("objects.0.material.shininess", 4), ("objects.0.material.specular", [0, 0, 0])),
+        (("objects.0.material.shininess", 16), ("objects.0.material.specular", [0, 0, 0])),
+        (("objects.0.material.shininess", 4), ("objects.0.material.specular", [1, 1, 1])),
+        (("objects.0.material.shininess", 16), ("objects.0.material.specular", [1, 1, 1]))]
+    assert grid[3][1] == ["shininess = 16", "specular = [1, 1, 1]"]
+    assert read_recipe(path, grid[1][0])["objects"][0]["material"]["shininess"] == 16
+    for bad, message in (("shininess", "expected KEY=VALUE"), ("objects.3.mesh=1", "objects.3: no such entry"),
+                         ("objects.0.mesh=cube", "cannot read 'cube' as a TOML value")):
+        with pytest.raises(RecipeError, match=message):
+            read_recipe(path, variants(path, [bad])[0][0])
+
+
+def test_contact_sheet_layout():
+    red = np.zeros((10, 20, 4), np.float32)
+    red[..., 0] = red[..., 3] = 1.0
+    sheet = contact_sheet("t", ["a = 1", "a = 2"], ["b = 1"], [[red, None]], (20, 10))
+    assert sheet.shape == (2 * 22 + 6 + 16, 6 + 5 * 8 + 2 * 26, 3)  # title and column labels, one row, two cells
+    top, left = 2 * 22 + 6, 6 + 5 * 8
+    assert sheet[top + 5, left + 10].tolist() == [255, 0, 0]  # the render, as displayed
+    assert sheet[top + 1, left + 26 + 1].tolist() == [89, 13, 13]  # the failed cell's colour (0.35, 0.05, 0.05)
+    assert sheet[2:40, :].max() > 200  # labels are drawn
