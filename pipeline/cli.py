@@ -3,6 +3,7 @@ render that failed; 2 bad input (one line, no traceback); 130 interrupted (Ctrl-
 finished kept."""
 
 import argparse
+import os
 import sys
 import warnings
 from pathlib import Path
@@ -271,5 +272,16 @@ def main(argv=None):
         return EXIT_INTERRUPTED
 
 
+def entry():
+    """The console script: `main`, then leave without bpy 4.5's teardown, which can hang at exit."""
+    code = main()
+    bpy = sys.modules.get("bpy")
+    if bpy is not None and bpy.app.version < (5, 0, 0):
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()
