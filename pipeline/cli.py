@@ -90,12 +90,20 @@ def export_command(args):
 
 
 def render_command(args):
+    from .batch.run import progress_bar
+
+    with progress_bar(len(args.scenes) * len(args.engine)) as bar:
+        return _render_all(args, bar)
+
+
+def _render_all(args, bar):
     out = Path(args.out)
     if args.blend and len(args.scenes) > 1:
         raise RecipeError("--blend: give one scene to save")
     for path in args.scenes:
         if Path(path).suffix in USD_SUFFIXES:
             _render_stage(path, args)
+            bar.update()
             continue
         is_blend = Path(path).suffix == ".blend"
         if is_blend and not Path(path).is_file():
@@ -110,7 +118,8 @@ def render_command(args):
             stem = out / f"{Path(path).stem}.{engine}"
             image = _render(engine, model, bscene, f"{stem}.exr")
             write_png(f"{stem}.png", image)
-            print(f"{path}: {engine} -> {stem}.exr, {stem}.png")
+            bar.write(f"{path}: {engine} -> {stem}.exr, {stem}.png", file=sys.stdout)
+            bar.update()
     return EXIT_OK
 
 

@@ -1,6 +1,10 @@
 """Image files through OpenImageIO: EXR scene-linear float RGBA (premultiplied, as Blender writes
 it) and PNG 8-bit with the sRGB transfer of Blender's 'Standard' view (straight alpha)."""
 
+import os
+import sys
+from contextlib import contextmanager
+
 import numpy as np
 
 from .files import replacing
@@ -42,11 +46,28 @@ def write_uint8(path, pixels):
     _write(path, pixels, "uint8")
 
 
+@contextmanager
+def _c_stderr_silenced():
+    """Image libraries (libpng) print their errors on the C stderr too; ours names the file once."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with open(os.devnull, "w") as null:
+        os.dup2(null.fileno(), 2)
+        try:
+            yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+
+
 def read_image(path):
     """(H, W, C) float32 pixels of an image file, row 0 at the top."""
     import OpenImageIO as oiio
 
-    buf = oiio.ImageBuf(str(path))
+    with _c_stderr_silenced():
+        buf = oiio.ImageBuf(str(path))
+        buf.read()
     if buf.has_error:
-        raise OSError(f"{path}: cannot read image: {buf.geterror()}")
+        reason = " / ".join(dict.fromkeys(line.strip() for line in buf.geterror().splitlines() if line.strip()))
+        raise OSError(f"{path}: cannot read image: {reason}")
     return buf.get_pixels(oiio.FLOAT)

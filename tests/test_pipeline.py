@@ -73,7 +73,7 @@ def test_sweep_contact_sheet_and_failing_variant(tmp_path):
     run = ombrage("sweep", scene, "--set", "objects.0.material.diffuse=[0.9, 0.1, 0.1],[0.1, 0.9, 0.1]",
                   "--set", "ambient.intensity=0.0,-1.0", "--out", tmp_path / "s", "--jobs", "2")
     assert run.returncode == 2  # a variant the scene refuses is bad input; the others finished
-    assert "sphere.002.numpy (diffuse = [0.9, 0.1, 0.1], intensity = -1.0): failed: " in run.stdout
+    assert "sphere.002.numpy       diffuse = [0.9, 0.1, 0.1], intensity = -1.0     0.00  failed: " in run.stdout
     assert "sphere.toml: ambient: intensity: must be >= 0 (got -1.0)" in run.stdout
     assert "Traceback" not in run.stdout + run.stderr
     red = read_image(tmp_path / "s" / "images" / "sphere.000.numpy.exr")
@@ -155,16 +155,19 @@ def test_ctrl_c_keeps_finished_renders_and_writes_the_report(tmp_path):
     (["sweep", "{scene}"], "--set: give at least one"),
     (["sweep", "{scene}", "--set", "camera.fov=wide"], "camera.fov: cannot read 'wide'"),
     (["compare", "{bad_image}"], "nowhere.png: image file not found"),
+    (["compare", "{corrupt_image}"], "corrupt.png: cannot read image"),
     (["export", "{scene}", "--usd", "{tmp}/x.obj"], "a USD stage ends in"),
     (["render", "{tmp}/missing.usda"], "missing.usda: no such USD stage"),
 ])
 def test_bad_input_one_line_exit_2(tmp_path, args, message):
     scene = sphere_recipe(tmp_path / "scene.toml")
     sphere_recipe(tmp_path / "bad_image.toml", extra='[objects.material.textures.diffuse]\nimage = "nowhere.png"\n')
+    sphere_recipe(tmp_path / "corrupt_image.toml", extra='[objects.material.textures.diffuse]\nimage = "corrupt.png"\n')
+    (tmp_path / "corrupt.png").write_bytes(b"\x89PNG\r\n\x1a\n not really")
     (tmp_path / "file").write_text("")
     (tmp_path / "empty").mkdir()
     names = {"scene": scene, "file": tmp_path / "file", "empty": tmp_path / "empty", "tmp": tmp_path,
-             "bad_image": tmp_path / "bad_image.toml"}
+             "bad_image": tmp_path / "bad_image.toml", "corrupt_image": tmp_path / "corrupt_image.toml"}
     run = ombrage(*[a.format(**names) for a in args], cwd=tmp_path)
     assert run.returncode == 2, run.stdout + run.stderr
     lines = run.stderr.strip().splitlines()

@@ -65,7 +65,8 @@ def client(jobs=None, scheduler=None):
         yield c
 
 
-def _progress(total, done, desc):
+def progress_bar(total, done=0, desc="render"):
+    """A progress bar on stderr, shown on a terminal only."""
     from tqdm import tqdm
 
     return tqdm(total=total, initial=done, desc=desc, unit="render", file=sys.stderr, disable=None,
@@ -89,7 +90,7 @@ def run(jobs, out, n_jobs=None, scheduler=None, desc="render"):
             records[job] = record
     todo = [job for job in jobs if job not in records]
     interrupted = False
-    with _progress(len(jobs), len(records), desc) as bar:
+    with progress_bar(len(jobs), len(records), desc) as bar:
         if not todo:
             return records, interrupted
         with client(n_jobs, scheduler) as c:

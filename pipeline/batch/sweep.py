@@ -72,7 +72,10 @@ def sweep(path, settings, engines, out, n_jobs=None, scheduler=None):
         write_uint8(out / f"{name}.{engine}.sheet.png", sheet)
         print(f"{name}: {engine} contact sheet -> {out / f'{name}.{engine}.sheet.png'}")
     labels = {job: ", ".join(lab) for row, (_, lab) in zip(jobs, grid) for job in row}
+    width = max(len(v) for v in labels.values())
+    print(f"{'variant':<22} {'values':<{width}} {'seconds':>8}  result")
     for job in sorted(records, key=lambda j: j.stem):
-        if records[job]["error"]:
-            print(f"{job.stem} ({labels[job]}): failed: {records[job]['error']}")
+        r = records[job]
+        result = f"failed: {r['error']}" if r["error"] else ("up to date" if r["skipped"] else "ok")
+        print(f"{job.stem:<22} {labels[job]:<{width}} {r['seconds']:8.2f}  {result}")
     return records, interrupted
