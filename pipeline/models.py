@@ -119,18 +119,20 @@ def light_contribution(o, terms, law, kind, P, N, V, p_d, p_s, n, I_l, **light):
     return o.scale(lit, factor)
 
 
-def illumination(o, terms, law, material, I_a, lights, P, N, V):
-    """§5.4–§5.7: I = e + p_a·I_a + Σ_l F_l·S_l·(p_d·I_l·max(0, N·L) + p_s·I_l·spec), ambient once."""
+def illumination(o, terms, law, material, I_a, lights, P, N, V, visibility=None):
+    """§5.4–§5.7: I = e + p_a·I_a + Σ_l F_l·S_l·(p_d·I_l·max(0, N·L) + p_s·I_l·spec), ambient once;
+    with `visibility` (per light, RGB: §10.2 shadow rays), each light's term is multiplied by it."""
     I = material.emission if terms.emission else (0.0, 0.0, 0.0)
     if terms.ambient:
         I = o.vadd(I, ambient(o, material.ambient, I_a))
     if not (terms.diffuse or terms.specular):
         return I
-    for light in lights:
+    for i, light in enumerate(lights):
         # A light's term is a unit of its own: the node back-end makes it a reusable node group.
         inputs = dict(P=P, N=N, V=V, p_d=material.diffuse, p_s=material.specular, n=material.shininess,
                       **light_inputs(o, light))
-        I = o.vadd(I, o.subgroup(light_contribution, (terms, law, light.type), inputs))
+        term = o.subgroup(light_contribution, (terms, law, light.type), inputs)
+        I = o.vadd(I, term if visibility is None else o.vmul(term, visibility[i]))
     return I
 
 

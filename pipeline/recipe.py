@@ -63,20 +63,22 @@ TEXTURE = {"image": _string, "wrap": _string, "wrap_s": _string, "wrap_t": _stri
            "show_levels": _boolean, "blend": _string, "strength": _number}
 MATERIAL = {"name": _string, "model": _string, "terms": _strings, "specular_law": _string,
             "ambient": VEC3, "diffuse": VEC3, "specular": VEC3, "shininess": _number,
-            "emission": VEC3, "alpha": _number, "textures": {kind: TEXTURE for kind in S.TEXTURE_KINDS}}
+            "emission": VEC3, "alpha": _number, "reflection": VEC3, "transmission": VEC3, "ior": _number,
+            "textures": {kind: TEXTURE for kind in S.TEXTURE_KINDS}}
 HALO = {"radius": _number, "strength": _number}
 MESH_OPTIONS = {"segments": _integer, "rings": _integer, "subdivisions": _integer, "vertices": _integer,
                 "major_segments": _integer, "minor_segments": _integer, "size": _number, "radius": _number,
                 "depth": _number, "major_radius": _number, "minor_radius": _number}
 SCHEMA = {
     "render": {"width": _integer, "height": _integer, "background": VEC3, "supersample": _integer,
-               "transparent": _boolean},
+               "transparent": _boolean, "method": _string, "max_depth": _integer, "min_weight": _number,
+               "shadows": _boolean, "seed": _integer},
     "camera": {"type": _string, "position": VEC3, "look_at": VEC3, "up": VEC3, "rotation": VEC3,
                "fov": _number, "ortho_scale": _number, "shift": VEC2, "clip": VEC2},
     "ambient": {"color": VEC3, "intensity": _number},
     "lights": [{"name": _string, "type": _string, "position": VEC3, "direction": VEC3, "color": VEC3,
                 "intensity": _number, "attenuation": VEC3, "spot_angle": _number,
-                "spot_exponent": _number, "halo": HALO}],
+                "spot_exponent": _number, "halo": HALO, "radius": _number, "shadow_samples": _integer}],
     "objects": [{"name": _string, "mesh": _string, **MESH_OPTIONS, "location": VEC3, "rotation": VEC3,
                  "scale": VEC3, "shading": _string, "interpolation": _string, "uv": _string, "uv_axis": _string,
                  "uv_scale": VEC2, "uv_center": VEC3, "uv_radius": _number,
@@ -170,7 +172,8 @@ class _Builder:
                        attenuation=tuple(d.get("attenuation", (1.0, 0.0, 0.0))),
                        spot_angle=np.radians(d.get("spot_angle", 30.0)),
                        spot_exponent=d.get("spot_exponent", 1.0),
-                       halo=None if halo is None else S.Halo(**{"radius": 0.5, "strength": 1.0, **halo}))
+                       halo=None if halo is None else S.Halo(**{"radius": 0.5, "strength": 1.0, **halo}),
+                       radius=d.get("radius", 0.0), shadow_samples=d.get("shadow_samples", 16))
 
     def material(self, where, d):
         model = d.get("model", "blinn_phong")
@@ -261,7 +264,8 @@ class _Builder:
         r = data.get("render", {})
         render = S.RenderSettings(width=r.get("width", 320), height=r.get("height", 240),
                                   background=r.get("background", np.full(3, 0.05)),
-                                  supersample=r.get("supersample", 1), transparent=r.get("transparent", False))
+                                  supersample=r.get("supersample", 1), transparent=r.get("transparent", False),
+                                  **{k: r[k] for k in ("method", "max_depth", "min_weight", "shadows", "seed") if k in r})
         a = data.get("ambient", {})
         camera = self.camera(data.get("camera", {}))
         self.camera_matrix = camera.matrix  # for projections along the view

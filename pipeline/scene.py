@@ -13,6 +13,7 @@ from .models import MODEL_TERMS, Terms
 SHADING_MODES = ("flat", "gouraud", "phong")
 INTERPOLATIONS = ("perspective", "affine")
 LIGHT_TYPES = ("point", "sun", "spot")
+RENDER_METHODS = ("raster", "raytrace")
 PROJECTIONS = ("perspective", "orthographic")
 
 
@@ -67,6 +68,8 @@ class Light:
     spot_angle: float = np.radians(30.0)  # cone half-angle
     spot_exponent: float = 1.0  # concentration p
     halo: Halo | None = None
+    radius: float = 0.0  # an extended source (a disc facing the point lit) for soft shadows; 0: a point
+    shadow_samples: int = 16  # stratified samples over the disc, when radius > 0
 
 
 @dataclass
@@ -106,6 +109,9 @@ class Material:
     shininess: float = 32.0  # n
     emission: np.ndarray = field(default_factory=lambda: np.zeros(3))
     alpha: float = 1.0  # t: 1 opaque, 0 fully transparent
+    reflection: np.ndarray = field(default_factory=lambda: np.zeros(3))  # k_r (§10.3, ray tracing)
+    transmission: np.ndarray = field(default_factory=lambda: np.zeros(3))  # k_t (§10.3, ray tracing)
+    ior: float = 1.5  # index of refraction inside the surface (outside: 1)
     textures: dict = field(default_factory=dict)  # kind (TEXTURE_KINDS) -> TextureMap
 
     @property
@@ -154,6 +160,11 @@ class RenderSettings:
     background: np.ndarray = field(default_factory=lambda: np.full(3, 0.05))
     supersample: int = 1  # N×N samples per pixel, box filtered
     transparent: bool = False  # film transparent: background alpha 0
+    method: str = "raster"  # or "raytrace" (course §10)
+    max_depth: int = 5  # ray tracing: reflection / refraction bounces
+    min_weight: float = 1e-3  # ray tracing: a ray whose weight falls below this is not traced
+    shadows: bool = True  # ray tracing: shadow rays to every light
+    seed: int = 0  # ray tracing: soft-shadow sampling
 
 
 @dataclass

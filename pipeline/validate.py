@@ -3,7 +3,8 @@
 import numpy as np
 
 from .models import MODEL_TERMS, SPECULAR_LAWS
-from .scene import INTERPOLATIONS, LIGHT_TYPES, PROJECTIONS, SHADING_MODES, TEXTURE_KINDS, LIGHT_MAP_BLENDS, SceneError
+from .scene import (INTERPOLATIONS, LIGHT_MAP_BLENDS, LIGHT_TYPES, PROJECTIONS, RENDER_METHODS, SHADING_MODES,
+                    TEXTURE_KINDS, SceneError)
 
 
 def _fail(where, field, problem):
@@ -70,6 +71,11 @@ def validate_light(light):
         _non_negative(where, "spot_exponent", light.spot_exponent, ())
     if light.halo is not None and light.type == "sun":
         _fail(where, "halo", "a sun light is infinitely far away and has no halo sphere")
+    _non_negative(where, "radius", light.radius, ())
+    if light.radius > 0 and light.type == "sun":
+        _fail(where, "radius", "a sun light is a direction; soft shadows need a point or spot light")
+    if not (isinstance(light.shadow_samples, (int, np.integer)) and light.shadow_samples >= 1):
+        _fail(where, "shadow_samples", f"must be a positive integer (got {light.shadow_samples!r})")
     if light.halo is not None:
         _positive(where, "halo.radius", light.halo.radius)
         _non_negative(where, "halo.strength", light.halo.strength, ())
@@ -84,6 +90,14 @@ def validate_material(where, mat):
     alpha = _finite(where, "alpha", mat.alpha, ())
     if not 0.0 <= alpha <= 1.0:
         _fail(where, "alpha", f"must be in [0, 1] (got {float(alpha)})")
+    k_r = _non_negative(where, "reflection", mat.reflection, (3,))
+    k_t = _non_negative(where, "transmission", mat.transmission, (3,))
+    if np.any(k_r + k_t > 1.0):
+        _fail(where, "reflection", f"k_r + k_t must not exceed 1 per channel (got {(k_r + k_t).tolist()}): "
+                                   "the surface would give back more light than it receives")
+    ior = _finite(where, "ior", mat.ior, ())
+    if not ior > 0:
+        _fail(where, "ior", f"the index of refraction must be > 0 (got {float(ior)})")
     for kind, texture_map in mat.textures.items():
         _choice(where, "textures", kind, TEXTURE_KINDS)
         try:
@@ -135,6 +149,10 @@ def validate_scene(scene):
         if not (isinstance(value, (int, np.integer)) and value >= 1):
             _fail("render", name, f"must be a positive integer (got {value!r})")
     _non_negative("render", "background", r.background, (3,))
+    _choice("render", "method", r.method, RENDER_METHODS)
+    if not (isinstance(r.max_depth, (int, np.integer)) and r.max_depth >= 0):
+        _fail("render", "max_depth", f"must be an integer >= 0 (got {r.max_depth!r})")
+    _non_negative("render", "min_weight", r.min_weight, ())
     validate_camera(scene.camera)
     _non_negative("ambient", "color", scene.ambient.color, (3,))
     _non_negative("ambient", "intensity", scene.ambient.intensity, ())

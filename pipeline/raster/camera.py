@@ -39,12 +39,12 @@ def view_vectors(camera, points):
     return np.broadcast_to(V, np.shape(points))
 
 
-def pixel_rays(camera, width, height, pixels):
+def pixel_rays(camera, width, height, pixels, offset=(0.0, 0.0)):
     """World-space origin, unit direction and depth-to-distance factor of the rays through the
-    centres of flat pixel indices `pixels` (row 0 at the top of the image)."""
+    centres of flat pixel indices `pixels` (row 0 at the top of the image), moved by `offset` pixels."""
     sx, sy, cx, cy = frustum(camera, width, height)
-    x = 2 * (pixels % width + 0.5) / width - 1
-    y = 1 - 2 * (pixels // width + 0.5) / height
+    x = 2 * (pixels % width + 0.5 + offset[0]) / width - 1
+    y = 1 - 2 * (pixels // width + 0.5 + offset[1]) / height
     m = camera.matrix[:3, :3]
     if camera.projection == "perspective":
         local = np.stack([cx + x * sx, cy + y * sy, -np.ones_like(x)], 1)

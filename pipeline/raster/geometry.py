@@ -31,6 +31,7 @@ class Soup:
     material_shading: np.ndarray  # (M,) shading mode of each material entry
     uvs: np.ndarray | None = None  # (T, 3, 2) texture coordinates, when any mesh has them
     tangents: np.ndarray | None = None  # (T, 3, 4) world tangents and signs, when a normal map needs them
+    geometric: np.ndarray | None = None  # (T, 3) geometric normals, on the side the mesh's normals point to
 
 
 
@@ -67,7 +68,7 @@ def _displacement(obj):
     return _cached(obj.mesh, key, lambda mesh: displaced(mesh, maps[0]))
 
 
-def _object_soup(obj, camera):
+def _object_soup(obj, camera, facing):
     mesh = _displacement(obj)
     m3, shift = obj.matrix[:3, :3], obj.matrix[:3, 3]
     normal_matrix = np.linalg.inv(m3)  # row vectors: n_world = n_object · M⁻¹
@@ -79,19 +80,21 @@ def _object_soup(obj, camera):
         towards_viewer = camera.position - positions[:, 0]
     else:
         towards_viewer = camera.matrix[:3, 2]
-    side = models.viewer_side(numpy_ops, geometric, towards_viewer)
+    side = models.viewer_side(numpy_ops, geometric, towards_viewer) if facing else np.ones(len(positions))
     corner_world = _to_world(corner_n, normal_matrix, mesh.normals is None) * side[:, None, None]
     facet_world = _to_world(facet_n, normal_matrix, True)[mesh.polygons] * side[:, None]
     centroids = (_cached(mesh, "_centroids", facet_centroids) @ m3.T + shift)[mesh.polygons] if obj.shading == "flat" else None
-    return positions, corner_world, facet_world, centroids
+    return positions, corner_world, facet_world, centroids, geometric
 
 
-def build_soup(scene):
+def build_soup(scene, facing=True):
+    """All triangles of the scene in world space; normals turned to the camera's side when `facing`
+    (the rasterizer), as the meshes hold them otherwise (the ray tracer turns them per ray)."""
     parts, materials, material_ids, shading, affine, material_shading = [], [], [], [], [], []
     for obj in scene.objects:
         if not len(obj.mesh.triangles):
             continue
-        parts.append(_object_soup(obj, scene.camera))
+        parts.append(_object_soup(obj, scene.camera, facing))
         material_ids.append(obj.mesh.material + len(materials))
         materials.extend(obj.materials)
         mode = SHADING_MODES.index(obj.shading)
@@ -112,7 +115,7 @@ def build_soup(scene):
     if any("normal" in m.textures for m in materials):
         tangents = np.concatenate([_world_tangents(o) for o in drawn])
     return Soup(cat(0), cat(1), cat(2), cat(3), np.concatenate(material_ids), materials,
-                np.concatenate(shading), np.concatenate(affine), np.array(material_shading), uvs, tangents)
+                np.concatenate(shading), np.concatenate(affine), np.array(material_shading), uvs, tangents, cat(4))
 
 
 def _world_tangents(obj):

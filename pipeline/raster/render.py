@@ -112,10 +112,14 @@ def render_samples(scene, width, height):
 
 
 def render(scene):
-    """The scene as an (H, W, 4) float32 image: scene-linear RGB premultiplied by alpha."""
+    """The scene as an (H, W, 4) float32 image: scene-linear RGB premultiplied by alpha, by the
+    rasterizer or, when the scene's render method says so, the ray tracer (course §10)."""
     scene.validate()
     r = scene.render
     n = r.supersample
-    rgb, alpha = render_samples(scene, r.width * n, r.height * n)
+    samples = render_samples
+    if r.method == "raytrace":
+        from ..raytrace.trace import trace_samples as samples
+    rgb, alpha = samples(scene, r.width * n, r.height * n)
     image = np.concatenate([rgb, alpha[:, None]], 1).reshape(r.height, n, r.width, n, 4)
     return image.mean(axis=(1, 3)).astype(np.float32)

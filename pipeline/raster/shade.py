@@ -6,6 +6,7 @@ evaluation per sample. Samples are (triangle, barycentrics in that triangle).
 """
 
 import dataclasses
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -23,25 +24,49 @@ from .camera import view_vectors
 FLAT, GOURAUD, PHONG = (SHADING_MODES.index(m) for m in ("flat", "gouraud", "phong"))
 
 
-def _illuminate(scene, material, terms, P, N):
-    I = models.illumination(numpy_ops, terms, material.law, material,
-                            scene.ambient.I_a, scene.lights, P, N, view_vectors(scene.camera, P))
+@dataclass
+class RayHits:
+    """What ray-traced samples add (§10.2): V = −D of each ray, the side of the surface it arrives
+    on (±1, which way the normals turn) and each light's RGB visibility (n, 3) from shadow rays.
+    Such samples are lit where they are: with the facet normal on flat objects, the interpolated
+    normal otherwise (a ray tracer has no vertices to light, so Gouraud shades as Phong)."""
+
+    view: np.ndarray
+    side: np.ndarray
+    visibility: list | None = None
+
+    def take(self, index):
+        vis = None if self.visibility is None else [v[index] for v in self.visibility]
+        return RayHits(self.view[index], self.side[index], vis)
+
+
+def _illuminate(scene, material, terms, P, N, rays=None):
+    V = view_vectors(scene.camera, P) if rays is None else rays.view
+    I = models.illumination(numpy_ops, terms, material.law, material, scene.ambient.I_a, scene.lights, P, N, V,
+                            None if rays is None else rays.visibility)
     return np.broadcast_to(I, P.shape)
 
 
+def shading_normal(soup, tri, bary, side=None):
+    """The interpolated normal (the facet's on flat objects), turned by `side` (±1) when given."""
+    interpolated = unit(np.einsum("ni,nik->nk", bary, soup.corner_normals[tri]))
+    N = np.where((soup.shading[tri] == FLAT)[:, None], soup.facet_normals[tri], interpolated)
+    return N if side is None else N * side[:, None]
 
-def _lit(scene, soup, m, terms, tri, bary, material=None, normal_map=None, dbary=None, bump_map=None):
+
+
+def _lit(scene, soup, m, terms, tri, bary, material=None, normal_map=None, dbary=None, bump_map=None, rays=None):
     """The terms `terms` of material entry m (or `material`, its values per sample) at the
     samples, per the object's shading mode (with a normal or bump map's tilt, in Phong shading)."""
     material, mode = material or soup.materials[m], soup.material_shading[m]
-    if mode == PHONG:
+    if mode == PHONG or rays is not None:
         P = np.einsum("ni,nik->nk", bary, soup.positions[tri])
-        N = unit(np.einsum("ni,nik->nk", bary, soup.corner_normals[tri]))
+        N = shading_normal(soup, tri, bary, None if rays is None else rays.side)
         if normal_map is not None:
             N = _mapped_normal(soup, normal_map, tri, bary, dbary, N)
         if bump_map is not None:
             N = _bumped_normal(soup, bump_map, tri, bary, dbary, N)
-        return _illuminate(scene, material, terms, P, N)
+        return _illuminate(scene, material, terms, P, N, rays)
     # Flat and Gouraud light each triangle that is seen once, then spread the result.
     seen, index = np.unique(tri, return_inverse=True)
     if mode == FLAT:
@@ -59,12 +84,12 @@ def _map_of_term(term, maps):
     return term if term in maps else None
 
 
-def _shade_material(scene, soup, m, tri, bary, dbary):
+def _shade_material(scene, soup, m, tri, bary, dbary, rays=None):
     material = soup.materials[m]
     maps = material.textures
     terms = material.active_terms
     if not maps:
-        return _lit(scene, soup, m, terms, tri, bary)
+        return _lit(scene, soup, m, terms, tri, bary, rays=rays)
     # Lighting is linear in e, p_a, p_d and p_s: the terms a map multiplies are lit apart (at
     # faces, vertices or pixels, per the shading mode) and multiplied by the map per pixel.
     groups = {}
@@ -78,10 +103,10 @@ def _shade_material(scene, soup, m, tri, bary, dbary):
     color = np.zeros((len(tri), 3))
     for name, group in groups.items():
         part = _lit(scene, soup, m, Terms(**{t: t in group for t in Terms.__dataclass_fields__}), tri, bary, material,
-                    maps.get("normal"), dbary, maps.get("bump"))
+                    maps.get("normal"), dbary, maps.get("bump"), rays)
         color += part if name is None else texture_color(maps[name], soup.uvs[tri], bary, dbary) * part
     if "environment" in maps and terms.specular:
-        color += _environment(scene, soup, m, tri, bary, dbary)
+        color += _environment(scene, soup, m, tri, bary, dbary, rays)
     light = maps.get("light")
     if light is not None:  # precomputed light, multiplied or added
         baked = texture_color(light, soup.uvs[tri], bary, dbary)
@@ -118,13 +143,13 @@ def _bumped_normal(soup, bump_map, tri, bary, dbary, N):
     return unit(np.abs(det)[:, None] * N - (bump_map.strength * np.sign(det))[:, None] * gradient)
 
 
-def _environment(scene, soup, m, tri, bary, dbary):
+def _environment(scene, soup, m, tri, bary, dbary, rays=None):
     """§9.3 environment reflection, p_s·E(R): the equirectangular or cube map in the mirror direction
     of V about the interpolated normal (in every shading mode), read on level 0."""
     material, maps = soup.materials[m], soup.materials[m].textures
     P = np.einsum("ni,nik->nk", bary, soup.positions[tri])
-    N = unit(np.einsum("ni,nik->nk", bary, soup.corner_normals[tri]))
-    R = models.reflect(numpy_ops, N, view_vectors(scene.camera, P))
+    N = shading_normal(soup, tri, bary, None if rays is None else rays.side)
+    R = models.reflect(numpy_ops, N, view_vectors(scene.camera, P) if rays is None else rays.view)
     env = maps["environment"]
     linear = env.sampler.mag_filter == "linear"
     if isinstance(env.texture, CubeMap):  # faces clamp at their edges, as OpenGL's cube maps do
@@ -151,19 +176,20 @@ def texture_color(texture_map, corner_uvs, bary, dbary):
     return as_rgb(value)
 
 
-def shade(scene, soup, tri, bary, dbary=None):
+def shade(scene, soup, tri, bary, dbary=None, rays=None):
     """Colours (n, 3) of samples on triangles `tri` at barycentrics `bary` (n, 3), whose
-    derivatives along x and y `dbary` textured materials need."""
+    derivatives along x and y `dbary` textured materials need; `rays` (RayHits) for ray-traced hits."""
     material = soup.material[tri]
     if len(soup.materials) == 1:
-        return _shade_material(scene, soup, 0, tri, bary, dbary)
+        return _shade_material(scene, soup, 0, tri, bary, dbary, rays)
     color = np.empty((len(tri), 3))
     order = np.argsort(material, kind="stable")
     bounds = np.flatnonzero(np.diff(material[order])) + 1
     for group in np.split(order, bounds):
         if len(group):
             d = None if dbary is None else tuple(x[group] for x in dbary)
-            color[group] = _shade_material(scene, soup, material[group[0]], tri[group], bary[group], d)
+            color[group] = _shade_material(scene, soup, material[group[0]], tri[group], bary[group], d,
+                                           None if rays is None else rays.take(group))
     return color
 
 

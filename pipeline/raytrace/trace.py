@@ -1,0 +1,154 @@
+"""Course §10: Whitted ray tracing. Rays from the eye through each pixel centre; at the first
+intersection, the same local model as the rasterizer (pipeline.models via raster.shade) with
+V = −D and each light's term multiplied by its shadow rays' visibility (§10.2); then the
+secondary rays (§10.3): a transparent surface (alpha t) lets 1 − t through unbent, as the
+rasterizer's compositing does; reflection R = D − 2(N·D)N weighted by k_r; refraction by
+Snell–Descartes weighted by k_t (under total internal reflection, k_t goes along R). Recursion
+stops after max_depth bounces or when a ray's weight falls below min_weight. Halos add their
+light along every ray segment, weighted like the ray."""
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from .. import models
+from ..meshes.normals import unit
+from ..ops import numpy_ops
+from ..raster.camera import pixel_rays
+from ..raster.composite import halo_light
+from ..raster.geometry import build_soup
+from ..raster.shade import RayHits, shade, shading_normal
+from .bvh import build, closest_hits, intersect_triangles
+from .optics import mirror, refract
+from .shadows import occluders, visibility
+
+MAX_LAYERS = 16  # transparent surfaces a ray passes through unbent (Cycles' transparent bounces)
+
+
+@dataclass
+class Rays:
+    """A batch of rays, each adding `weight` × what it sees to its pixel."""
+
+    pixel: np.ndarray
+    origin: np.ndarray
+    direction: np.ndarray
+    weight: np.ndarray  # (n, 3)
+    t_min: np.ndarray
+    t_max: np.ndarray
+    depth: np.ndarray  # reflection and refraction bounces so far
+    layers: np.ndarray  # transparent surfaces passed unbent so far
+    camera: np.ndarray  # still a camera ray (transparency passed only): it decides the pixel's alpha
+
+    def take(self, index):
+        return Rays(*(getattr(self, f.name)[index] for f in fields(self)))
+
+
+def _concat(batches):
+    return Rays(*(np.concatenate([getattr(b, f.name) for b in batches]) for f in fields(Rays)))
+
+
+@dataclass
+class Tracer:
+    scene: object
+    soup: object
+    bvh: object
+    width: int
+    height: int
+    eps: float  # how far secondary rays start off their surface
+    occluders: object  # what shadow rays test (shadows.Occluders)
+    material: dict  # per-material arrays: alpha, reflection, transmission, ior
+
+
+def _camera_rays(scene, width, height):
+    pixels = np.arange(width * height)
+    origin, direction, per_depth = pixel_rays(scene.camera, width, height, pixels)
+    n, cam = len(pixels), scene.camera
+    return Rays(pixels, np.array(origin, float), direction, np.ones((n, 3)), cam.clip_start * per_depth,
+                cam.clip_end * per_depth, np.zeros(n, int), np.zeros(n, int), np.ones(n, bool))
+
+
+def _footprint(tr, rays, tri, h=1e-3):
+    """Barycentric derivatives along x and y (per pixel) of the first hits of camera rays, by
+    central differences of the rays through pixel ± h on the same triangle's plane (textures pick
+    their MIP level from them); zero for the other rays, which read the base level."""
+    dbary = (np.zeros((len(tri), 3)), np.zeros((len(tri), 3)))
+    first = np.flatnonzero(rays.camera & (rays.layers == 0))
+    for axis, offsets in ((0, ((h, 0.0), (-h, 0.0))), (1, ((0.0, h), (0.0, -h)))):
+        bary = []
+        for offset in offsets:
+            o, d, _ = pixel_rays(tr.scene.camera, tr.width, tr.height, rays.pixel[first], offset)
+            _, u, v = intersect_triangles(tr.bvh, tri[first], np.array(o, float), d)
+            bary.append(np.stack([1 - u - v, u, v], 1))
+        dbary[axis][first] = (bary[0] - bary[1]) / (2 * h)
+    return dbary
+
+
+def _child(rays, keep, origin, direction, weight, bounce):
+    index = np.flatnonzero(keep)
+    r = rays.take(index)
+    n = len(index)
+    return Rays(r.pixel, origin[index], direction[index], weight[index], np.zeros(n), np.full(n, np.inf),
+                r.depth + bounce, r.layers + (not bounce), r.camera & (not bounce))
+
+
+def _at_hits(tr, rays, t, tri, u, v, rgb, alpha):
+    """Shade the hits of `rays` and return the rays they spawn."""
+    scene, soup, r = tr.scene, tr.soup, tr.scene.render
+    bary = np.stack([1 - u - v, u, v], 1)
+    D = rays.direction
+    P = rays.origin + t[:, None] * D
+    N_g = unit(soup.geometric[tri])
+    side = models.viewer_side(numpy_ops, N_g, -D)  # +1: the ray arrives on the side the normals point to
+    front, back = P + tr.eps * (N_g * side[:, None]), P - tr.eps * (N_g * side[:, None])
+    lights = visibility(scene, tr.occluders, front, MAX_LAYERS) if r.shadows and scene.lights else None
+    dbary = _footprint(tr, rays, tri) if any(m.textures for m in soup.materials) else None
+    local = shade(scene, soup, tri, bary, dbary, RayHits(-D, side, lights))
+    m = soup.material[tri]
+    a = tr.material["alpha"][m][:, None]
+    np.add.at(rgb, rays.pixel, rays.weight * a * local)
+    np.add.at(alpha, rays.pixel[rays.camera], rays.weight[rays.camera, 0] * a[rays.camera, 0])
+    N = shading_normal(soup, tri, bary, side)
+    T, total = refract(D, N, np.where(side > 0, 1.0 / tr.material["ior"][m], tr.material["ior"][m]))
+    k_r, k_t = tr.material["reflection"][m], tr.material["transmission"][m]
+    w_r = rays.weight * a * (k_r + np.where(total[:, None], k_t, 0.0))
+    w_t = rays.weight * a * np.where(total[:, None], 0.0, k_t)
+    bounce = rays.depth < r.max_depth
+    return _concat([
+        _child(rays, (a[:, 0] < 1) & (rays.layers < MAX_LAYERS), back, D, rays.weight * (1 - a), False),
+        _child(rays, bounce & (w_r.max(1) >= max(r.min_weight, 1e-12)), front, mirror(D, N), w_r, True),
+        _child(rays, bounce & (w_t.max(1) >= max(r.min_weight, 1e-12)), back, unit(T), w_t, True)])
+
+
+def _tracer(scene, width, height):
+    soup = build_soup(scene, facing=False)
+    values = {name: np.array([getattr(mat, name) for mat in soup.materials] or [default], float)
+              for name, default in (("alpha", 1.0), ("ior", 1.0), ("reflection", np.zeros(3)),
+                                    ("transmission", np.zeros(3)))}
+    # what a triangle lets through to shadow rays: (1 − t) + t·k_t
+    passing = ((1 - values["alpha"][:, None]) + values["alpha"][:, None] * values["transmission"])[soup.material]
+    extent = np.ptp(soup.positions.reshape(-1, 3), axis=0).max() if len(soup.positions) else 1.0
+    return Tracer(scene, soup, build(soup.positions), width, height, 1e-7 * max(extent, 1.0),
+                  occluders(soup.positions, passing.reshape(-1, 3)), values)
+
+
+def trace_samples(scene, width, height):
+    """Trace one camera ray per sample at width × height: premultiplied rgb (P, 3) and alpha (P,)."""
+    r = scene.render
+    tr = _tracer(scene, width, height)
+    rgb, alpha = np.zeros((width * height, 3)), np.zeros(width * height)
+    halos = [light for light in scene.lights if light.halo is not None]
+    rays = _camera_rays(scene, width, height)
+    while len(rays.pixel):
+        t, tri, u, v = closest_hits(tr.bvh, rays.origin, rays.direction, rays.t_min, rays.t_max)
+        if halos:
+            np.add.at(rgb, rays.pixel, rays.weight * halo_light(halos, (rays.origin, rays.direction),
+                                                                np.arange(len(t)), 0.0, t))
+        miss = np.flatnonzero(tri < 0)
+        sees_world = ~rays.camera[miss] if r.transparent else np.ones(len(miss), bool)
+        np.add.at(rgb, rays.pixel[miss[sees_world]], rays.weight[miss[sees_world]] * r.background)
+        if not r.transparent:
+            camera_miss = miss[rays.camera[miss]]
+            np.add.at(alpha, rays.pixel[camera_miss], rays.weight[camera_miss, 0])
+        hit = np.flatnonzero(tri >= 0)
+        rays = _at_hits(tr, rays.take(hit), t[hit], tri[hit], u[hit], v[hit], rgb, alpha)
+    return rgb, alpha
