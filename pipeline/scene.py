@@ -69,7 +69,7 @@ class Light:
     spot_exponent: float = 1.0  # concentration p
     halo: Halo | None = None
     radius: float = 0.0  # an extended source (a disc facing the point lit) for soft shadows; 0: a point
-    shadow_samples: int = 16  # stratified samples over the disc, when radius > 0
+    shadow_samples: int = 16  # samples over the disc when radius > 0, in rings × sectors strata
 
 
 @dataclass

@@ -12,8 +12,6 @@ import numpy as np
 from ..meshes.normals import unit
 from .bvh import build, closest_hits
 
-GOLDEN = (np.sqrt(5.0) - 1.0) / 2.0
-
 
 @dataclass
 class Occluders:
@@ -49,16 +47,19 @@ def transmittance(occ, origin, direction, t_max, max_layers):
 
 
 def _disc(light, P, samples, rng):
-    """(samples, n, 3) stratified points on the light's disc of radius R facing each point P:
-    ρ = R·sqrt((k + ξ₁)/S), θ = 2π·frac(k·φ + ξ₂), φ the golden ratio's conjugate."""
+    """Stratified points on the light's disc of radius R facing each point P: a grid of
+    rings × sectors strata (rings · sectors ≤ samples, as square as can be) over (ρ²/R², θ/2π),
+    one jittered point in each: (strata, n, 3)."""
     w = unit(P - light.position)
     helper = np.where((np.abs(w[:, 0]) < 0.9)[:, None], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
     a = unit(np.cross(w, helper))
     b = np.cross(w, a)
-    k = np.arange(samples)[:, None]
-    xi = rng.random((2, samples, len(P)))
-    rho = light.radius * np.sqrt((k + xi[0]) / samples)
-    theta = 2 * np.pi * np.mod(k * GOLDEN + xi[1], 1.0)
+    rings = int(np.sqrt(samples))
+    sectors = samples // rings
+    ring, sector = np.divmod(np.arange(rings * sectors), sectors)
+    xi = rng.random((2, rings * sectors, len(P)))
+    rho = light.radius * np.sqrt((ring[:, None] + xi[0]) / rings)
+    theta = 2 * np.pi * (sector[:, None] + xi[1]) / sectors
     return light.position + (rho * np.cos(theta))[..., None] * a + (rho * np.sin(theta))[..., None] * b
 
 
