@@ -2,7 +2,7 @@
 
 import bpy
 
-from ..pipeline.blender.extract import LIGHT_TYPES, ombrage_node
+from ..pipeline.blender.extract import LIGHT_TYPES, RAYCAST, ombrage_node
 from ..pipeline.blender.groups import MATERIAL_INPUTS, TERM_NAMES
 from ..pipeline.blender.textures import MAP_LABELS
 from .operators import OMBRAGE_OT_build_mip_levels, OMBRAGE_OT_convert_material
@@ -67,6 +67,8 @@ class OMBRAGE_PT_light(_Properties, bpy.types.Panel):
             layout.prop(light, "spot_size", text="Cone Angle (2 × half-angle)")
             layout.prop(props, "concentration")
         if light.type != "SUN":
+            layout.prop(light, "shadow_soft_size", text="Radius (soft shadows, §10.2)")
+            layout.prop(props, "shadow_samples")
             layout.prop(props, "halo")
             column = layout.column()
             column.active = props.halo
@@ -101,4 +103,29 @@ class OMBRAGE_PT_object(_Properties, bpy.types.Panel):
         self.layout.prop(context.object, "ombrage_shading", expand=True)
 
 
-CLASSES = (OMBRAGE_PT_material, OMBRAGE_PT_light, OMBRAGE_PT_world, OMBRAGE_PT_object)
+class OMBRAGE_PT_render(_Properties, bpy.types.Panel):
+    """The course's render method, for the Ombrage engine and the Cycles node groups alike."""
+
+    bl_label = "Ombrage"
+    bl_context = "render"
+
+    @classmethod
+    def poll(cls, context):
+        return context.scene is not None
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        props = context.scene.ombrage
+        layout.prop(props, "supersample")
+        layout.prop(props, "method")
+        column = layout.column()
+        column.active = props.method == "raytrace"
+        column.prop(props, "max_depth")
+        column.prop(props, "shadows")
+        column.prop(props, "seed")
+        if props.method == "raytrace" and props.shadows and not RAYCAST:
+            layout.label(text="Cycles casts shadow rays from Blender 5.3 (Raycast node)", icon="INFO")
+
+
+CLASSES = (OMBRAGE_PT_material, OMBRAGE_PT_light, OMBRAGE_PT_world, OMBRAGE_PT_object, OMBRAGE_PT_render)

@@ -108,6 +108,17 @@ def incidence(o, kind, P, position=None, direction=None, k_c=1.0, k_l=0.0, k_q=0
     return L, factor
 
 
+SUN_DISTANCE = 1e9  # how far a shadow ray towards a sun looks (a sun is infinitely far)
+
+
+def shadow_ray(o, kind, P, position=None, direction=None):
+    """§10.2 the shadow ray from P to a light: (unit direction, length to the light)."""
+    if kind == "sun":
+        return o.normalize(o.scale(direction, -1.0)), SUN_DISTANCE
+    to_light = o.vsub(position, P)
+    return o.normalize(to_light), o.length(to_light)
+
+
 def light_contribution(o, terms, law, kind, P, N, V, p_d, p_s, n, I_l, **light):
     """§5.4–§5.7 one light's term: F·S·(p_d·I_l·max(0, N·L) + p_s·I_l·spec)."""
     L, factor = incidence(o, kind, P, **light)

@@ -84,7 +84,7 @@ SCHEMA = {
                  "uv_scale": VEC2, "uv_center": VEC3, "uv_radius": _number,
                  "material": MATERIAL,
                  "materials": [MATERIAL]}],
-    "compare": {"tolerance": _number, "share": _number, "mask": _number,
+    "compare": {"tolerance": _number, "share": _number, "mask": _number, "engines": _strings,
                 **{pair: {"tolerance": _number, "share": _number, "mask": _number} for pair in PAIRS}},
 }
 

@@ -7,6 +7,7 @@ import numpy as np
 from mathutils import Matrix, Vector
 
 from . import displace, materials, properties, shading, sync
+from .extract import casts_shadows
 from .mesh import blender_mesh
 
 LIGHT_TYPES = {"point": "POINT", "sun": "SUN", "spot": "SPOT"}
@@ -26,7 +27,14 @@ def _light(bscene, light):
         data.spot_blend = 0.0
     if light.halo is not None:
         props.halo, props.halo_radius, props.halo_strength = True, light.halo.radius, light.halo.strength
+    if light.type == "sun":
+        data.angle = 0.0
+    else:
+        data.shadow_soft_size = light.radius
+    props.shadow_samples = light.shadow_samples
     obj = bpy.data.objects.new(light.name, data)
+    # The course's lights light the node groups only: mirrors and glass must not see them.
+    obj.visible_glossy = obj.visible_transmission = False
     rotation = Vector(light.direction).to_track_quat("-Z", "Y")
     obj.matrix_world = Matrix.Translation(Vector(light.position)) @ rotation.to_matrix().to_4x4()
     bscene.collection.objects.link(obj)
@@ -68,7 +76,11 @@ def build_scene(model, bscene=None):
     bscene.render.resolution_x, bscene.render.resolution_y = r.width, r.height
     bscene.render.resolution_percentage = 100
     bscene.render.film_transparent = r.transparent
-    bscene.ombrage.supersample = r.supersample
+    o = bscene.ombrage
+    o.supersample, o.method, o.max_depth, o.shadows, o.seed = r.supersample, r.method, r.max_depth, r.shadows, r.seed
+    if r.method == "raytrace" and r.shadows and not casts_shadows(bscene):
+        warnings.warn("ray tracing: Cycles casts shadow rays with the Raycast node of Blender 5.3 and later only; "
+                      "this Blender's Cycles and EEVEE render without shadows")
     _world(bscene, model)
     _camera(bscene, model.camera)
     for light in model.lights:

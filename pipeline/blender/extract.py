@@ -90,7 +90,8 @@ def light_from_object(obj, matrix=None):
                    position=m[:3, 3].copy(), direction=direction / np.linalg.norm(direction),
                    attenuation=tuple(props.attenuation),
                    spot_angle=data.spot_size / 2 if kind == "spot" else np.radians(30.0),
-                   spot_exponent=props.concentration, halo=halo)
+                   spot_exponent=props.concentration, halo=halo,
+                   radius=0.0 if kind == "sun" else data.shadow_soft_size, shadow_samples=props.shadow_samples)
 
 
 def scene_light_objects(bscene):
@@ -102,6 +103,16 @@ def scene_light_objects(bscene):
 def scene_lights(bscene):
     """((name, kind), …): what the structure of the node groups depends on."""
     return tuple((o.name, LIGHT_TYPES[o.data.type]) for o in scene_light_objects(bscene))
+
+
+RAYCAST = hasattr(bpy.types, "ShaderNodeRaycast")  # the shader Raycast node: Blender 5.3 and later
+
+
+def casts_shadows(bscene):
+    """Whether the node groups cast the shadow rays of §10.2: ray tracing with shadows, and a
+    Raycast node to cast them with."""
+    r = bscene.ombrage
+    return RAYCAST and r.method == "raytrace" and r.shadows
 
 
 def ambient_from_world(world):
@@ -174,8 +185,10 @@ def scene_from_depsgraph(depsgraph, width, height, transparent=False):
     """The evaluated Blender scene as a scene model rendered at width × height."""
     bscene = depsgraph.scene
     world = bscene.world
+    o = bscene.ombrage
     out = S.Scene(render=S.RenderSettings(width=width, height=height, background=background_from_world(world),
-                                          transparent=transparent, supersample=bscene.ombrage.supersample),
+                                          transparent=transparent, supersample=o.supersample, method=o.method,
+                                          max_depth=o.max_depth, shadows=o.shadows, seed=o.seed),
                   camera=camera_from_object(bscene.camera), ambient=ambient_from_world(world))
     meshes, materials, images = {}, {}, {}
     for inst in depsgraph.object_instances:

@@ -40,6 +40,9 @@ MATERIAL_INPUTS = (
     ("shininess", "Shininess", "NodeSocketFloat", 32.0, 0.0, 10000.0, "n: specular exponent (§5.5)"),
     ("emission", "Emission", "NodeSocketColor", 0.0, 0.0, 1e6, "e: light the surface emits (§5.4)"),
     ("alpha", "Alpha", "NodeSocketFloat", 1.0, 0.0, 1.0, "t: 1 opaque, 0 fully transparent (§5.8)"),
+    ("reflection", "Reflection", "NodeSocketColor", 0.0, 0.0, 1.0, "k_r: the mirror reflection's weight (§10.3)"),
+    ("transmission", "Transmission", "NodeSocketColor", 0.0, 0.0, 1.0, "k_t: the refracted light's weight (§10.3)"),
+    ("ior", "IOR", "NodeSocketFloat", 1.5, 0.01, 10.0, "Index of refraction inside the surface (§10.3)"),
 )
 LIGHT_DEFAULTS = dict(color=(1.0, 1.0, 1.0), intensity=1.0, position=(0.0, 0.0, 0.0),
                       direction=(0.0, 0.0, -1.0), spot_angle=0.5, spot_exponent=1.0,
@@ -147,10 +150,22 @@ def tilts(node):
     return {"normal_mapped": node.inputs[NORMAL_INPUT].is_linked, "bump_mapped": node.inputs[BUMP_INPUT].is_linked}
 
 
-def material_group(node_groups, model, terms, law, lights, normal_mapped=False, bump_mapped=False):
+def _visibility(o, light, P):
+    """§10.2 in Cycles: 1 where the Raycast node finds nothing between P and the light, else 0."""
+    inputs = models.light_inputs(o, light)
+    direction, length = models.shadow_ray(o, light.type, P, inputs.get("position"), inputs.get("direction"))
+    ray = o.node("ShaderNodeRaycast", [("Position", P), ("Direction", direction), ("Length", length)])
+    return o.sub(1.0, ray.outputs["Is Hit"])
+
+
+def material_group(node_groups, model, terms, law, lights, normal_mapped=False, bump_mapped=False,
+                   cast_shadows=False):
     """The shader group of a material with this model; `lights` is ((name, kind), …). Variants
     tilt the shading normal with Blender's Normal Map node (tangent space, Blender's tangents of
-    the UV map "UVMap") and / or its Bump node, as the NumPy engine does."""
+    the UV map "UVMap") and / or its Bump node, as the NumPy engine does, and / or cast the shadow
+    rays of §10.2 with the Raycast node (Blender 5.3 and later). The mirror reflection (k_r) and
+    the refraction (k_t, IOR) of §10.3 are Glossy and Refraction BSDFs of roughness 0 added to the
+    Emission: Cycles then traces the course's recursive rays itself."""
     lights = _lit(terms, lights)
 
     def build(tree):
@@ -171,9 +186,10 @@ def material_group(node_groups, model, terms, law, lights, normal_mapped=False, 
                 value, texel = getattr(material, field), given[label]
                 mapped = o.mul(value, coverage(o, texel)) if field in ("alpha", "shininess") else o.vmul(value, texel)
                 setattr(material, field, mapped)
-        I = models.illumination(o, terms, law, material, o.param("world", "I_a", (0.0, 0.0, 0.0)),
-                                [ParamLight(o, n, k) for n, k in lights],
-                                geometry["Position"], normal, geometry["Incoming"])
+        scene_lights = [ParamLight(o, n, k) for n, k in lights]
+        visibility = [_visibility(o, light, geometry["Position"]) for light in scene_lights] if cast_shadows else None
+        I = models.illumination(o, terms, law, material, o.param("world", "I_a", (0.0, 0.0, 0.0)), scene_lights,
+                                geometry["Position"], normal, geometry["Incoming"], visibility)
         # Flat and Gouraud objects carry their colour in attributes, and the flag says so.
         stored = (0.0, 0.0, 0.0)
         for attribute, _, label in SHADE_PARTS:
@@ -186,14 +202,20 @@ def material_group(node_groups, model, terms, law, lights, normal_mapped=False, 
             color = o.vadd(color, o.vmul(material.specular, given[ENVIRONMENT_INPUT]))
         color = o.vadd(o.vmul(color, given[LIGHT_MAP_INPUTS["multiply"]]), given[LIGHT_MAP_INPUTS["add"]])
         emission = o.node("ShaderNodeEmission", [("Color", color), ("Strength", 1.0)])
+        glossy = o.node("ShaderNodeBsdfGlossy", [("Color", material.reflection), ("Roughness", 0.0),
+                                                 ("Normal", normal)], distribution="GGX")
+        refraction = o.node("ShaderNodeBsdfRefraction", [("Color", material.transmission), ("Roughness", 0.0),
+                                                         ("IOR", material.ior), ("Normal", normal)], distribution="GGX")
+        optics = o.node("ShaderNodeAddShader", [(0, glossy.outputs[0]), (1, refraction.outputs[0])])
+        surface = o.node("ShaderNodeAddShader", [(0, emission.outputs[0]), (1, optics.outputs[0])])
         transparent = o.node("ShaderNodeBsdfTransparent", column=int(emission.location.x // COLUMN))
         mix = o.node("ShaderNodeMixShader", [(0, material.alpha), (1, transparent.outputs[0]),
-                                            (2, emission.outputs[0])])
+                                            (2, surface.outputs[0])])
         o.node("NodeGroupOutput", [(0, mix.outputs[0])]).is_active_output = True
 
     name = model_group_name(model, terms, law) + (" · normal map" if normal_mapped else "") + (
-        " · bump map" if bump_mapped else "")
-    key = repr((model, terms_code(terms), law, lights, normal_mapped, bump_mapped))
+        " · bump map" if bump_mapped else "") + (" · cast shadows" if cast_shadows else "")
+    key = repr((model, terms_code(terms), law, lights, normal_mapped, bump_mapped, cast_shadows))
     tree = get_or_create(node_groups, name, "ShaderNodeTree", key, MATERIAL_SOCKETS, build)
     tree["ombrage_model"], tree["ombrage_terms"], tree["ombrage_law"] = model, terms_code(terms), law
     return tree

@@ -6,7 +6,8 @@ import numpy as np
 
 from ..models import MODEL_TERMS
 from ..scene import Material
-from .extract import material_from_blender, material_values, material_variant, ombrage_node, scene_lights
+from .extract import (casts_shadows, material_from_blender, material_values, material_variant, ombrage_node,
+                      scene_lights)
 from . import textures
 from .groups import MATERIAL_INPUTS, NORMAL_INPUT, material_group, tilts
 
@@ -49,8 +50,9 @@ def set_model(node, model, terms=None, law=None, scene=None):
     law = law or _default_law(model)
     kept = material_values(node) if node.node_tree is not None else None
     variant = tilts(node) if NORMAL_INPUT in node.inputs else {}
-    node.node_tree = material_group(bpy.data.node_groups, model, terms, law, scene_lights(scene or bpy.context.scene),
-                                    **variant)
+    scene = scene or bpy.context.scene
+    node.node_tree = material_group(bpy.data.node_groups, model, terms, law, scene_lights(scene),
+                                    cast_shadows=casts_shadows(scene), **variant)
     if kept is not None:
         set_values(node, Material(**kept))
 

@@ -7,7 +7,7 @@ node group inputs (`pipeline.blender.groups`), not here.
 """
 
 import bpy
-from bpy.props import BoolProperty, FloatProperty, FloatVectorProperty, IntProperty, PointerProperty
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty, PointerProperty
 
 
 def _touch(self, context):
@@ -28,6 +28,9 @@ class OmbrageLight(bpy.types.PropertyGroup):
                                description="R: the halo sphere's radius")
     halo_strength: FloatProperty(name="Strength", default=1.0, min=0.0, soft_max=10.0, update=_touch,
                                  description="Halo radiance: strength·I_l·c/(2R) for a chord of length c")
+    shadow_samples: IntProperty(name="Shadow Samples", default=16, min=1, soft_max=256,
+                                description="Ray tracing: samples over the light's disc (its radius is Blender's "
+                                            "light radius) for soft shadows (§10.2)")
 
 
 class OmbrageWorld(bpy.types.PropertyGroup):
@@ -42,6 +45,17 @@ class OmbrageScene(bpy.types.PropertyGroup):
     supersample: IntProperty(name="Supersampling", default=1, min=1, soft_max=8,
                              description="N×N samples per pixel, box filtered (1: one sample at the pixel centre). "
                                          "Cycles and EEVEE comparisons take N² samples over the pixel")
+    method: EnumProperty(name="Method", default="raster", update=_touch,
+                         items=[("raster", "Rasterization", "The course's rasterizer (§6–§9)"),
+                                ("raytrace", "Ray Tracing", "Whitted ray tracing (§10): shadows, reflection, "
+                                                            "refraction; Cycles casts the same shadow rays with the "
+                                                            "Raycast node (Blender 5.3 and later)")])
+    max_depth: IntProperty(name="Max Depth", default=5, min=0, soft_max=16,
+                           description="Ray tracing: reflection and refraction bounces (Cycles' glossy and "
+                                       "transmission bounces follow it)")
+    shadows: BoolProperty(name="Shadows", default=True, update=_touch,
+                          description="Ray tracing: a shadow ray to every light (§10.2)")
+    seed: IntProperty(name="Seed", default=0, min=0, description="Ray tracing: soft-shadow sampling")
 
 
 CLASSES = (OmbrageLight, OmbrageWorld, OmbrageScene)

@@ -39,7 +39,11 @@ def configure(bscene, engine):
         c.device = "CPU"
         c.samples, c.use_adaptive_sampling, c.use_denoising, c.seed = n2, False, False, 0
         c.pixel_filter_type, c.filter_width = "BOX", 0.01 if n2 == 1 else 1.0
-        c.max_bounces = c.transparent_max_bounces = 16
+        c.transparent_max_bounces = 16
+        # the course's recursion (§10.3): reflection and refraction bounces up to max_depth
+        c.max_bounces = c.glossy_bounces = c.transmission_bounces = bscene.ombrage.max_depth
+        # no Russian roulette: every path runs to its depth, deterministically (the course's recursion)
+        c.min_light_bounces, c.min_transparent_bounces = c.max_bounces, c.transparent_max_bounces
     elif engine == "eevee":
         bscene.eevee.taa_render_samples = n2
         r.filter_size = 0.0 if n2 == 1 else 1.0

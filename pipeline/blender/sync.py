@@ -16,7 +16,7 @@ from mathutils import Matrix
 from .. import models
 from ..meshes.primitives import uv_sphere
 from ..ops import numpy_ops
-from .extract import (ambient_from_world, camera_from_object, light_from_object, material_values,
+from .extract import (ambient_from_world, camera_from_object, casts_shadows, light_from_object, material_values,
                       material_variant, ombrage_node, scene_light_objects, scene_lights, shading_modifier)
 from .groups import material_group, shading_group, tilts
 from .mesh import blender_mesh
@@ -75,13 +75,14 @@ def _set(owner, attribute, value):
         setattr(owner, attribute, value)
 
 
-def _sync_materials(lights):
+def _sync_materials(lights, cast_shadows):
     groups = bpy.data.node_groups
     for material in bpy.data.materials:
         node = ombrage_node(material)
         if node is None:
             continue
-        _set(node, "node_tree", material_group(groups, *material_variant(node), lights, **tilts(node)))
+        tree = material_group(groups, *material_variant(node), lights, cast_shadows=cast_shadows, **tilts(node))
+        _set(node, "node_tree", tree)
         see_through = material_values(node)["alpha"] < 1.0 or node.inputs["Alpha Map"].is_linked
         _set(material, "surface_render_method", "BLENDED" if see_through else "DITHERED")
 
@@ -160,7 +161,7 @@ def sync(bscene):
         lights = [light_from_object(o) for o in objects]
         values = scene_values(bscene, lights)
         structure = scene_lights(bscene)
-        _sync_materials(structure)
+        _sync_materials(structure, casts_shadows(bscene))
         _sync_shading(bscene, structure)
         for tree in bpy.data.node_groups:  # every Ombrage group that reads the scene, once rebuilt
             if "ombrage_version" in tree:

@@ -9,7 +9,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import models
 from ..meshes.normals import unit
+from ..ops import numpy_ops
 from .bvh import build, closest_hits
 
 
@@ -68,15 +70,14 @@ def visibility(scene, occ, P, max_layers):
     rng = np.random.default_rng(scene.render.seed)
     out = []
     for light in scene.lights:
-        if light.type == "sun":
-            direction = np.broadcast_to(unit(-np.asarray(light.direction, float)), P.shape)
-            out.append(transmittance(occ, P, direction, np.full(len(P), np.inf), max_layers))
-            continue
-        targets = _disc(light, P, light.shadow_samples, rng) if light.radius > 0 else light.position[None, None]
+        if light.radius > 0:
+            targets = _disc(light, P, light.shadow_samples, rng)
+        else:
+            targets = np.asarray(light.position, float)[None, None]
         total = np.zeros((len(P), 3))
         for target in np.broadcast_to(targets, (len(targets), len(P), 3)):
-            to_light = target - P
-            distance = np.linalg.norm(to_light, axis=1)
-            total += transmittance(occ, P, to_light / distance[:, None], distance, max_layers)
+            direction, length = models.shadow_ray(numpy_ops, light.type, P, target, np.asarray(light.direction, float))
+            total += transmittance(occ, P, np.broadcast_to(direction, P.shape), np.broadcast_to(length, len(P)),
+                                   max_layers)
         out.append(total / len(targets))
     return out
