@@ -22,8 +22,8 @@ class Thresholds:
 def thresholds(data, pair):
     """The thresholds a recipe's TOML `data` sets for `pair` ("numpy_cycles", ...)."""
     section = data.get("compare", {})
-    own = {k: v for k, v in section.items() if not isinstance(v, dict)}
-    return Thresholds(**{k: float(v) for k, v in {**own, **section.get(pair, {})}.items()})
+    given = {**section, **section.get(pair, {})}
+    return Thresholds(**{k: float(given[k]) for k in Thresholds.__dataclass_fields__ if k in given})
 
 
 def measure(a, b, limits=Thresholds()):

@@ -45,6 +45,9 @@ def _scene(entry):
         f'<div class="errortext">{html.escape(e)}: {html.escape(r["error"])}</div>'
         for e, r in entry["engines"].items())
     pairs = "".join(_pair(entry, pair, m) for pair, m in entry["pairs"].items())
+    if entry["not_compared"]:
+        engines += (f'<div class="note">not rendered: {", ".join(entry["not_compared"])} '
+                    "(the recipe's [compare] engines)</div>")
     name, status = html.escape(entry["scene"]), entry["status"]
     return (f'<section class="scene {status}" data-name="{name}" data-status="{status}">'
             f'<h2>{name}<span class="badge">{status}</span></h2><div class="strip">{engines}</div>{pairs}</section>')

@@ -44,10 +44,19 @@ def _pairs(entry, data, images):
     return pairs
 
 
-def _status(entry, engines):
+def scene_engines(recipe, engines):
+    """The engines of `engines` a scene's recipe lets compare it (its [compare] engines)."""
+    wanted = read_recipe(recipe).get("compare", {}).get("engines", ENGINES)
+    unknown = sorted(set(wanted) - set(ENGINES))
+    if unknown:
+        raise RecipeError(f"{recipe}: compare.engines: unknown engine {unknown[0]!r} (expected {', '.join(ENGINES)})")
+    return [e for e in engines if e in wanted]
+
+
+def _status(entry):
     if any(r["error"] for r in entry["engines"].values()):
         return "error"
-    if len(entry["engines"]) < len(engines):
+    if len(entry["engines"]) < len(entry["expected"]):
         return "incomplete"
     return "pass" if all(m["passed"] for m in entry["pairs"].values()) else "fail"
 
@@ -60,10 +69,12 @@ def _entries(names, engines, records, images):
     for name, recipe in names.items():
         if name not in by_name:
             continue  # interrupted before any of its renders finished
-        entry = {"scene": name, "recipe": recipe,
-                 "engines": {e: by_name[name][e] for e in engines if e in by_name[name]}}
+        expected = scene_engines(recipe, engines)
+        entry = {"scene": name, "recipe": recipe, "expected": expected,
+                 "not_compared": [e for e in engines if e not in expected],
+                 "engines": {e: by_name[name][e] for e in expected if e in by_name[name]}}
         entry["pairs"] = _pairs(entry, read_recipe(recipe), images)
-        entry["status"] = _status(entry, engines)
+        entry["status"] = _status(entry)
         entries.append(entry)
     return entries
 
@@ -89,7 +100,8 @@ def compare(paths, engines, out, n_jobs=None, scheduler=None, title="Ombrage com
     out = Path(out)
     check_writable(out)
     log_dir = None if scheduler else str(out / "logs")
-    jobs = [Job(recipe, e, name, log_dir=log_dir) for name, recipe in names.items() for e in engines]
+    jobs = [Job(recipe, e, name, log_dir=log_dir) for name, recipe in names.items()
+            for e in scene_engines(recipe, engines)]
     started = time.time()
     records, interrupted = run(jobs, out / "images", n_jobs, scheduler, desc="compare")
     entries = _entries(names, engines, records, out / "images")
