@@ -33,6 +33,7 @@ bench: $(VENV)/.installed
 	$(PY) benchmarks/raster.py
 	$(PY) benchmarks/uv.py
 	$(PY) benchmarks/texture.py
+	$(PY) benchmarks/raytrace.py
 
 clean:
 	rm -rf out dist wheels $(VENV) $(LTS)

@@ -16,7 +16,7 @@ from ombrage.pipeline.usd.read import scene_from_stage  # noqa: E402
 from pipeline_helpers import COURSE, ombrage  # noqa: E402
 
 ROUND_TRIP = ["04-specular-grid", "07-flat-gouraud-phong", "09-lights-attenuation", "10-transparency", "11-halo",
-              "12-wrap-modes"]
+              "12-wrap-modes", "16-soft-shadows"]
 
 
 @pytest.mark.bpy
@@ -31,7 +31,7 @@ def test_export_round_trip_equal_to_bpy_numpy_render(tmp_path):
 
     for name in ROUND_TRIP:
         fresh()
-        bscene = build.build_scene(load_recipe(COURSE / f"{name}.toml"))
+        bscene = build.build_scene(load_recipe(COURSE / f"{name}.toml", size=(160, 100)))
         reference = render_image(bscene, "numpy")
         stage_path = export_usd(bscene, tmp_path / f"{name}.usda")
         assert compliance_errors(stage_path) == [], name

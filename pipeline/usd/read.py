@@ -43,7 +43,10 @@ def _render(root, notes):
         return S.RenderSettings(width=640, height=480, background=np.zeros(3)), S.Ambient()
     return (S.RenderSettings(width=_get(root, "render:width"), height=_get(root, "render:height"),
                              background=_vec(_get(root, "render:background")),
-                             supersample=_get(root, "render:supersample"), transparent=_get(root, "render:transparent")),
+                             supersample=_get(root, "render:supersample"), transparent=_get(root, "render:transparent"),
+                             method=_get(root, "render:method", "raster"), max_depth=_get(root, "render:maxDepth", 5),
+                             min_weight=_get(root, "render:minWeight", 1e-3), shadows=_get(root, "render:shadows", True),
+                             seed=_get(root, "render:seed", 0)),
             S.Ambient(color=_vec(_get(root, "ambient:color")), intensity=float(_get(root, "ambient:intensity"))))
 
 
@@ -80,7 +83,8 @@ def _light(prim, notes):
                        intensity=_get(prim, "intensity"), position=m[:3, 3].copy(), direction=direction,
                        attenuation=tuple(_get(prim, "attenuation")), spot_angle=_get(prim, "spotAngle"),
                        spot_exponent=_get(prim, "spotExponent"),
-                       halo=None if halo is None else S.Halo(halo, _get(prim, "halo:strength")))
+                       halo=None if halo is None else S.Halo(halo, _get(prim, "halo:strength")),
+                       radius=_get(prim, "radius", 0.0), shadow_samples=_get(prim, "shadowSamples", 16))
     kind = LIGHT_KINDS.get(prim.GetTypeName())
     if kind is None:
         notes.append(f"light {prim.GetPath()}: a {prim.GetTypeName()} is left out (the course has point, spot "
@@ -140,7 +144,9 @@ def _material(prim, base, notes):
                           specular_law=_get(prim, "specularLaw"), ambient=_vec(_get(prim, "ambient")),
                           diffuse=_vec(_get(prim, "diffuse")), specular=_vec(_get(prim, "specular")),
                           shininess=float(_get(prim, "shininess")), emission=_vec(_get(prim, "emission")),
-                          alpha=float(_get(prim, "alpha")), textures=textures)
+                          alpha=float(_get(prim, "alpha")), reflection=_vec(_get(prim, "reflection", (0, 0, 0))),
+                          transmission=_vec(_get(prim, "transmission", (0, 0, 0))), ior=float(_get(prim, "ior", 1.5)),
+                          textures=textures)
     surface = next((s for s in shaders if s.GetIdAttr().Get() == "UsdPreviewSurface"), None)
     if surface is None:
         notes.append(f"material {prim.GetPath()}: no UsdPreviewSurface, grey Lambert")

@@ -36,6 +36,11 @@ def _root(root, scene):
     _set(root, "render:supersample", "Int", r.supersample)
     _set(root, "render:transparent", "Bool", r.transparent)
     _set(root, "render:background", "Color3f", tuple(map(float, r.background)))
+    _set(root, "render:method", "Token", r.method)
+    _set(root, "render:maxDepth", "Int", r.max_depth)
+    _set(root, "render:minWeight", "Double", float(r.min_weight))
+    _set(root, "render:shadows", "Bool", r.shadows)
+    _set(root, "render:seed", "Int", r.seed)
     _set(root, "ambient:color", "Color3f", tuple(map(float, scene.ambient.color)))
     _set(root, "ambient:intensity", "Float", float(scene.ambient.intensity))
 
@@ -56,6 +61,8 @@ def _light(prim, light):
     _set(prim, "attenuation", "Double3", tuple(map(float, light.attenuation)))
     _set(prim, "spotAngle", "Double", float(light.spot_angle))
     _set(prim, "spotExponent", "Double", float(light.spot_exponent))
+    _set(prim, "radius", "Double", float(light.radius))
+    _set(prim, "shadowSamples", "Int", int(light.shadow_samples))
     if light.halo is not None:
         _set(prim, "halo:radius", "Double", float(light.halo.radius))
         _set(prim, "halo:strength", "Double", float(light.halo.strength))
@@ -130,10 +137,11 @@ def _material(stage, prim, material, folder, stage_dir):
     if material.specular_law is not None:
         _set(prim, "specularLaw", "Token", material.specular_law)
     for name, value in (("ambient", material.ambient), ("diffuse", material.diffuse),
-                        ("specular", material.specular), ("emission", material.emission)):
+                        ("specular", material.specular), ("emission", material.emission),
+                        ("reflection", material.reflection), ("transmission", material.transmission)):
         _set(prim, name, "Color3f", tuple(map(float, value)))
-    _set(prim, "shininess", "Double", float(material.shininess))
-    _set(prim, "alpha", "Double", float(material.alpha))
+    for name, value in (("shininess", material.shininess), ("alpha", material.alpha), ("ior", material.ior)):
+        _set(prim, name, "Double", float(value))
 
 
 def annotate(path, scene, camera_name, hidden=()):
