@@ -102,8 +102,9 @@ def _wait_for(predicate, timeout=120):
 def test_real_scheduler_two_workers_one_killed(tmp_path):
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
+    log = tmp_path / "scheduler.log"
     scheduler = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
-                                  "--port", str(port), "--no-dashboard"], stderr=subprocess.PIPE, text=True)
+                                  "--port", str(port), "--no-dashboard"], stderr=log.open("w"))
     workers = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
                                  "--no-nanny", "--no-dashboard"], stderr=subprocess.DEVNULL) for _ in range(2)]
     try:
@@ -120,8 +121,7 @@ def test_real_scheduler_two_workers_one_killed(tmp_path):
         assert batch.returncode == 0, err
         records = [json.loads(p.read_text()) for p in images.glob("*.json")]
         assert len(records) == 8 and not any(r["error"] for r in records)
-        scheduler.kill()
-        assert "Remove worker" in scheduler.communicate()[1]
+        assert _wait_for(lambda: "Remove worker" in log.read_text(), timeout=30)  # the scheduler saw it go
         # each variant adds its own ambient term p_a·I_a = 0.8 × 0.1·i to the sphere's red channel
         centre = [read_image(images / f"sphere.{i:03d}.numpy.exr")[120, 160, 0] for i in range(8)]
         np.testing.assert_allclose(np.array(centre) - centre[0], 0.08 * np.arange(8), atol=1e-5)
