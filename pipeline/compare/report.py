@@ -49,7 +49,7 @@ def _scene(entry):
         engines += (f'<div class="note">not rendered: {", ".join(entry["not_compared"])} '
                     "(the recipe's [compare] engines)</div>")
     name, status = html.escape(entry["scene"]), entry["status"]
-    return (f'<section class="scene {status}" data-name="{name}" data-status="{status}">'
+    return (f'<section class="scene {status}" id="{name}" data-name="{name}" data-status="{status}">'
             f'<h2>{name}<span class="badge">{status}</span></h2><div class="strip">{engines}</div>{pairs}</section>')
 
 
