@@ -149,7 +149,7 @@ def test_every_panel_draws_existing_properties(extension):
 
 
 def test_operators_are_searchable_undoable_and_keep_the_users_data(extension):
-    bscene = fresh()
+    fresh()
     bpy.ops.mesh.primitive_uv_sphere_add()
     obj = bpy.context.object
     obj.modifiers.new("Bevel", "BEVEL")

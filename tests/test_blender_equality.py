@@ -13,7 +13,7 @@ import pytest
 from blender_helpers import assert_equal, blender_scene, bpy, compare, engine_image, RESULTS, sphere_grid_camera
 from conftest import translate
 from ombrage.pipeline import scene as S
-from ombrage.pipeline.blender import materials, shading
+from ombrage.pipeline.blender import shading
 from ombrage.pipeline.meshes import primitives
 from ombrage.pipeline.recipe import euler_xyz, look_at
 

@@ -20,6 +20,7 @@ ROUND_TRIP = ["04-specular-grid", "07-flat-gouraud-phong", "09-lights-attenuatio
 
 
 @pytest.mark.bpy
+@pytest.mark.filterwarnings("ignore:ray tracing. Cycles casts shadow rays")  # Blender 4.5, said by the build
 def test_export_round_trip_equal_to_bpy_numpy_render(tmp_path):
     pytest.importorskip("bpy")
     from blender_helpers import fresh
