@@ -11,6 +11,8 @@ from pathlib import Path
 from .imageio import write_exr, write_png
 from .raster import render
 from .recipe import RecipeError, load_recipe
+from .scene import ENGINES
+from .usd import STAGE_SUFFIXES
 
 EXIT_OK, EXIT_MISMATCH, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 COURSE = Path(__file__).resolve().parents[1] / "scenes" / "course"
@@ -26,7 +28,6 @@ def _size(text):
     raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT, got {text!r}")
 
 
-ENGINES = ("numpy", "cycles", "eevee")
 
 
 def _blender_scene(path, model, blend):
@@ -57,9 +58,6 @@ def _render(engine, model, bscene, exr):
     from .blender.render import render_image
 
     return render_image(bscene, engine, exr)
-
-
-USD_SUFFIXES = (".usda", ".usdc", ".usd")
 
 
 def _render_stage(path, args):
@@ -101,7 +99,7 @@ def _render_all(args, bar):
     if args.blend and len(args.scenes) > 1:
         raise RecipeError("--blend: give one scene to save")
     for path in args.scenes:
-        if Path(path).suffix in USD_SUFFIXES:
+        if Path(path).suffix in STAGE_SUFFIXES:
             _render_stage(path, args)
             bar.update()
             continue

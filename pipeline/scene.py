@@ -14,6 +14,7 @@ SHADING_MODES = ("flat", "gouraud", "phong")
 INTERPOLATIONS = ("perspective", "affine")
 LIGHT_TYPES = ("point", "sun", "spot")
 RENDER_METHODS = ("raster", "raytrace")
+ENGINES = ("numpy", "cycles", "eevee")  # what renders a scene: Ombrage's NumPy engine, Cycles, EEVEE
 PROJECTIONS = ("perspective", "orthographic")
 
 

@@ -16,11 +16,11 @@ from ombrage.pipeline import scene as S
 from ombrage.pipeline.blender import shading
 from ombrage.pipeline.meshes import primitives
 from ombrage.pipeline.recipe import euler_xyz, look_at
+from ombrage.pipeline.scene import ENGINES
 
 pytestmark = pytest.mark.bpy
 MODELS = ("ambient", "diffuse", "ambient_diffuse", "phong", "blinn_phong")
 MODES = ("flat", "gouraud", "phong")
-ENGINES = ("numpy", "cycles", "eevee")
 
 
 def _material(model, color, **values):

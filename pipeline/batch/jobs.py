@@ -8,9 +8,8 @@ from dataclasses import dataclass
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
-from ..recipe import read_recipe
-
-ENGINES = ("numpy", "cycles", "eevee")
+from ..recipe import RecipeError, read_recipe
+from ..scene import ENGINES
 
 
 def ombrage_version():
@@ -23,6 +22,12 @@ def ombrage_version():
     except PackageNotFoundError:
         release = "unreleased"
     return f"{release}+{code.hexdigest()[:12]}"
+
+
+def check_engines(engines):
+    for engine in engines:
+        if engine not in ENGINES:
+            raise RecipeError(f"--engines: unknown engine {engine!r} (expected {', '.join(ENGINES)})")
 
 
 @dataclass(frozen=True, eq=False)  # identity: override values may be lists

@@ -7,7 +7,7 @@ from pathlib import Path
 from ..files import check_writable
 from ..imageio import read_image, write_uint8
 from ..recipe import RecipeError, load_recipe, parse_value
-from .jobs import ENGINES, Job
+from .jobs import Job, check_engines
 from .run import run
 from .sheet import contact_sheet
 
@@ -45,9 +45,7 @@ def variants(path, settings):
 
 def sweep(path, settings, engines, out, n_jobs=None, scheduler=None):
     """Render every variant with every engine into OUT; returns (records, interrupted)."""
-    for engine in engines:
-        if engine not in ENGINES:
-            raise RecipeError(f"--engines: unknown engine {engine!r} (expected {', '.join(ENGINES)})")
+    check_engines(engines)
     load_recipe(path)
     if not settings:
         raise RecipeError("--set: give at least one KEY=VALUE[,VALUE...]")

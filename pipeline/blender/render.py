@@ -10,7 +10,6 @@ import bpy
 from ..imageio import read_image
 from . import numpy_engine, properties, sync
 
-ENGINES = ("numpy", "cycles", "eevee")
 
 
 def engine_id(engine):

@@ -5,19 +5,19 @@ from pathlib import Path
 
 import bpy
 
+from ..usd import STAGE_SUFFIXES
 from ..usd.write import annotate
 from . import properties, sync
 from .extract import scene_from_depsgraph
 from .numpy_engine import render_size
 
-SUFFIXES = (".usda", ".usdc", ".usd")
 
 
 def export_usd(bscene, path):
     """Write `bscene` to the stage at `path` (.usda, .usdc or .usd)."""
     path = Path(path).resolve()
-    if path.suffix not in SUFFIXES:
-        raise OSError(f"{path}: a USD stage ends in {', '.join(SUFFIXES)}")
+    if path.suffix not in STAGE_SUFFIXES:
+        raise OSError(f"{path}: a USD stage ends in {', '.join(STAGE_SUFFIXES)}")
     properties.register()
     sync.sync(bscene)
     path.parent.mkdir(parents=True, exist_ok=True)

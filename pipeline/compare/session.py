@@ -6,11 +6,12 @@ import time
 from itertools import combinations
 from pathlib import Path
 
-from ..batch.jobs import ENGINES, Job, ombrage_version
+from ..batch.jobs import Job, check_engines, ombrage_version
 from ..batch.run import run
 from ..files import check_writable, write_text
 from ..imageio import read_image, write_uint8
 from ..recipe import RecipeError, load_recipe, read_recipe
+from ..scene import ENGINES
 from .metrics import measure, thresholds
 from .report import write_report
 
@@ -93,9 +94,7 @@ def _summary_table(entries):
 
 def compare(paths, engines, out, n_jobs=None, scheduler=None, title="Ombrage comparison"):
     """Render, measure, report; returns (entries, interrupted)."""
-    for engine in engines:
-        if engine not in ENGINES:
-            raise RecipeError(f"--engines: unknown engine {engine!r} (expected {', '.join(ENGINES)})")
+    check_engines(engines)
     names = scene_names(paths)
     out = Path(out)
     check_writable(out)

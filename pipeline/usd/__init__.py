@@ -1,2 +1,4 @@
 """USD: Ombrage's materials and course parameters on a stage (usd-core only, no bpy), and a stage
 read back as a scene model. The attribute names are documented in docs/usd.md."""
+
+STAGE_SUFFIXES = (".usda", ".usdc", ".usd")
