@@ -24,10 +24,10 @@ def ombrage_version():
     return f"{release}+{code.hexdigest()[:12]}"
 
 
-def check_engines(engines):
+def check_engines(engines, where="--engines"):
     for engine in engines:
         if engine not in ENGINES:
-            raise RecipeError(f"--engines: unknown engine {engine!r} (expected {', '.join(ENGINES)})")
+            raise RecipeError(f"{where}: unknown engine {engine!r} (expected {', '.join(ENGINES)})")
 
 
 @dataclass(frozen=True, eq=False)  # identity: override values may be lists

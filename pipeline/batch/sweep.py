@@ -36,7 +36,10 @@ def axes(path, settings):
 
 def variants(path, settings):
     """[(overrides, labels)] over the grid; the first axis varies fastest (the sheet's columns)."""
-    grid = axes(path, settings)
+    return _combinations(axes(path, settings))
+
+
+def _combinations(grid):
     reversed_product = itertools.product(*(values for _, values in reversed(grid)))
     return [(tuple((key, v) for (key, _), (_, v) in zip(grid, combo[::-1])),
              [f"{key.split('.')[-1]} = {label}" for (key, _), (label, _) in zip(grid, combo[::-1])])
@@ -49,7 +52,8 @@ def sweep(path, settings, engines, out, n_jobs=None, scheduler=None):
     load_recipe(path)
     if not settings:
         raise RecipeError("--set: give at least one KEY=VALUE[,VALUE...]")
-    grid = variants(path, settings)
+    grid_axes = axes(path, settings)
+    grid = _combinations(grid_axes)
     out = Path(out)
     check_writable(out)
     name = Path(path).stem
@@ -57,7 +61,7 @@ def sweep(path, settings, engines, out, n_jobs=None, scheduler=None):
     jobs = [[Job(str(Path(path).resolve()), e, f"{name}.{i:03d}", overrides, log_dir=log_dir) for e in engines]
             for i, (overrides, _) in enumerate(grid)]
     records, interrupted = run([j for row in jobs for j in row], out / "images", n_jobs, scheduler, desc="sweep")
-    n_columns = len(axes(path, settings)[0][1])
+    n_columns = len(grid_axes[0][1])
     columns = [labels[0] for _, labels in grid[:n_columns]]
     rows = [", ".join(labels[1:]) for _, labels in grid[::n_columns]]
     for k, engine in enumerate(engines):

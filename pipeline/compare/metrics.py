@@ -34,7 +34,8 @@ def measure(a, b, limits=Thresholds()):
     error = np.abs(a[..., :3] - b[..., :3]) * both[..., None]
     mse = float((error ** 2).sum() / (3 * n))
     worst = np.unravel_index(np.argmax(error.max(-1)), both.shape)
-    display_error = np.abs(srgb_encode(a[..., :3]) - srgb_encode(b[..., :3])).max(-1) * both
+    display_diff = np.abs(srgb_encode(a[..., :3]) - srgb_encode(b[..., :3]))
+    display_error = display_diff.max(-1) * both
     over = float((display_error > limits.tolerance / 255).sum() / n)
     mask = float(((a[..., 3] > 0) != (b[..., 3] > 0)).mean())
     flip_map, flip_mean = flip(a, b)
@@ -44,7 +45,7 @@ def measure(a, b, limits=Thresholds()):
                "max_display": float(display_error.max() * 255), "over": over, "mask": mask,
                "covered": float(both.mean()), "flip": flip_mean,
                "thresholds": vars(limits), "passed": over <= 1 - limits.share and mask <= limits.mask}
-    return metrics, {"diff": difference_map(a, b), "flip": flip_map}
+    return metrics, {"diff": difference_map(display_diff), "flip": flip_map}
 
 
 def flip(a, b):
@@ -58,7 +59,6 @@ def flip(a, b):
     return np.rint(np.clip(error_map, 0, 1) * 255).astype(np.uint8), float(mean)
 
 
-def difference_map(a, b):
+def difference_map(display_diff):
     """|a − b| of the displayed images ×16, as 8-bit RGB (Blender's render-report diff)."""
-    diff = np.abs(srgb_encode(a[..., :3]) - srgb_encode(b[..., :3])) * DIFF_SCALE
-    return np.rint(np.clip(diff, 0, 1) * 255).astype(np.uint8)
+    return np.rint(np.clip(display_diff * DIFF_SCALE, 0, 1) * 255).astype(np.uint8)

@@ -17,16 +17,18 @@ from .report import write_report
 
 
 def scene_names(paths):
-    """{name: recipe path}: recipes read (a bad one fails the command now, before any render)."""
+    """{name: (recipe path, its TOML data)}: recipes read once and built (a bad one fails the
+    command now, before any render)."""
     names = {}
     for path in paths:
         if Path(path).suffix != ".toml":
             raise RecipeError(f"{path}: not a scene recipe (.toml)")
-        load_recipe(path)
+        data = read_recipe(path)
+        load_recipe(path, data=data)
         name = Path(path).stem
         if name in names:
-            raise RecipeError(f"{path}: a second scene named {name!r} (first: {names[name]})")
-        names[name] = str(Path(path).resolve())
+            raise RecipeError(f"{path}: a second scene named {name!r} (first: {names[name][0]})")
+        names[name] = (str(Path(path).resolve()), data)
     return names
 
 
@@ -45,12 +47,10 @@ def _pairs(entry, data, images):
     return pairs
 
 
-def scene_engines(recipe, engines):
+def scene_engines(recipe, data, engines):
     """The engines of `engines` a scene's recipe lets compare it (its [compare] engines)."""
-    wanted = read_recipe(recipe).get("compare", {}).get("engines", ENGINES)
-    unknown = sorted(set(wanted) - set(ENGINES))
-    if unknown:
-        raise RecipeError(f"{recipe}: compare.engines: unknown engine {unknown[0]!r} (expected {', '.join(ENGINES)})")
+    wanted = data.get("compare", {}).get("engines", ENGINES)
+    check_engines(wanted, f"{recipe}: compare.engines")
     return [e for e in engines if e in wanted]
 
 
@@ -67,14 +67,14 @@ def _entries(names, engines, records, images):
     for job, record in records.items():
         by_name.setdefault(job.name, {})[job.engine] = {**record, "png": f"images/{job.stem}.png"}
     entries = []
-    for name, recipe in names.items():
+    for name, (recipe, data) in names.items():
         if name not in by_name:
             continue  # interrupted before any of its renders finished
-        expected = scene_engines(recipe, engines)
+        expected = scene_engines(recipe, data, engines)
         entry = {"scene": name, "recipe": recipe, "expected": expected,
                  "not_compared": [e for e in engines if e not in expected],
                  "engines": {e: by_name[name][e] for e in expected if e in by_name[name]}}
-        entry["pairs"] = _pairs(entry, read_recipe(recipe), images)
+        entry["pairs"] = _pairs(entry, data, images)
         entry["status"] = _status(entry)
         entries.append(entry)
     return entries
@@ -99,8 +99,8 @@ def compare(paths, engines, out, n_jobs=None, scheduler=None, title="Ombrage com
     out = Path(out)
     check_writable(out)
     log_dir = None if scheduler else str(out / "logs")
-    jobs = [Job(recipe, e, name, log_dir=log_dir) for name, recipe in names.items()
-            for e in scene_engines(recipe, engines)]
+    jobs = [Job(recipe, e, name, log_dir=log_dir) for name, (recipe, data) in names.items()
+            for e in scene_engines(recipe, data, engines)]
     started = time.time()
     records, interrupted = run(jobs, out / "images", n_jobs, scheduler, desc="compare")
     entries = _entries(names, engines, records, out / "images")

@@ -103,7 +103,7 @@ def _light(prim, notes):
 
 
 def _input(shader, name, default):
-    """A UsdPreviewSurface input's value, following a connection to a UsdUVTexture's fallback."""
+    """A UsdPreviewSurface input's authored value, or `default` (connections are not followed)."""
     value = shader.GetInput(name)
     if not value:
         return default
