@@ -206,3 +206,19 @@ def test_docs_gallery_table_is_current():
 
     text = DOC.read_text()
     assert text[text.index(BEGIN) + len(BEGIN) : text.index(END)] == table()
+
+
+def test_the_baked_cornell_box_is_the_combined_one_read_from_its_light_maps(tmp_path):
+    """Figure 33 (light maps baked from figure 32, committed) drawn by the rasterizer equals figure 32's
+    live composition, within the light maps' texel resolution; and the residual plot of figure 31 falls
+    from the light's first shot to the recipe's threshold."""
+    from ombrage.pipeline.figures.plots import draw_residual
+
+    combined = render(load_recipe(COURSE / "32-cornell-combined.toml", size=(96, 96)))
+    baked = render(load_recipe(COURSE / "33-cornell-baked.toml", size=(96, 96)))
+    difference = np.abs(combined[..., :3] - baked[..., :3])
+    assert difference.mean() < 0.5 / 255 and np.quantile(difference, 0.999) < 4 / 255
+    radiosity = load_recipe(COURSE / "31-cornell-radiosity.toml", size=(8, 8))
+    data = draw_residual(radiosity, tmp_path / "residual.png")
+    assert data["first"] > 0.3 and data["last"] <= radiosity.radiosity.threshold < data["first"]
+    assert (tmp_path / "residual.png").stat().st_size > 10_000

@@ -8,7 +8,8 @@ from dataclasses import dataclass
 
 from .course import SECTIONS
 
-PLOTS = ("scanline", "uv_distortion", "tessellation")  # drawn by plots.DRAWERS; docs/recipes.md says what each shows
+# drawn by plots.DRAWERS; docs/recipes.md says what each shows
+PLOTS = ("scanline", "uv_distortion", "tessellation", "residual")
 _PARTS = re.compile(r"\s*(?:,|–|-)\s*")
 
 

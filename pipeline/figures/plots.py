@@ -109,6 +109,21 @@ def draw_tessellation(scene: Scene, out: Path) -> dict:
     return {k: [round(v, 6) for v in values] for k, values in errors.items()}
 
 
+def draw_residual(scene: Scene, out: Path) -> dict:
+    """The radiosity solver's residual (unshot power over the power put in) against the shots, log scale."""
+    from ..radiosity.display import solution_of
+
+    residuals = solution_of(scene).residuals
+    figure, (ax,) = _canvas(4.6, 2.8)
+    ax.semilogy(np.arange(len(residuals)), residuals, color="#f0c040", linewidth=1.2)
+    ax.axhline(scene.radiosity.threshold, color="#999999", linestyle="--", linewidth=1, label="threshold")
+    ax.grid(color=GRID, linewidth=0.5, which="both")
+    ax.legend(fontsize=8, facecolor=PAPER, edgecolor=GRID, labelcolor=INK)
+    _labels(ax, "progressive refinement (§6: radiosity)", "shots (largest unshot power first)", "unshot / emitted")
+    _save(figure, out)
+    return {"shots": len(residuals) - 1, "first": round(residuals[0], 6), "last": round(residuals[-1], 8)}
+
+
 # Each plot from (figure, recipe path, {engine: EXR path}, output path): what it reads, it reads.
 DRAWERS = {
     "scanline": lambda figure, recipe, exrs, out: draw_scanline(
@@ -116,6 +131,7 @@ DRAWERS = {
     ),
     "uv_distortion": lambda figure, recipe, exrs, out: draw_uv_distortion(load_recipe(recipe), out),
     "tessellation": lambda figure, recipe, exrs, out: draw_tessellation(load_recipe(recipe), out),
+    "residual": lambda figure, recipe, exrs, out: draw_residual(load_recipe(recipe), out),
 }
 
 
