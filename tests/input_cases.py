@@ -381,7 +381,7 @@ CASES = [
         "recipe",
         "a figure asking for an unknown plot",
         {"scene.toml": recipe() + '[figure]\nsection = "6.1"\nplot = "pie"\n'},
-        "scene.toml: figure.plot: expected one of scanline, uv_distortion, tessellation, got 'pie'",
+        "scene.toml: figure.plot: expected one of scanline, uv_distortion, tessellation, residual, got 'pie'",
     ),
     Case(
         "--set",
