@@ -35,16 +35,22 @@ def _setup(clip, width, height, shared, margin=0):
     if shared is None:
         x, y = _screen(clip, width, height)
         X, Y = _snapped(x), _snapped(y)
-    else:  # per vertex, then at the corners
+    else:  # per vertex, then at the corners (those of live triangles only, for the exact positions)
         clip_vertices, vertex_index = shared
         x, y = _screen(clip_vertices, width, height)
-        x, y, X, Y = (np.take(a, vertex_index) for a in (x, y, _snapped(x), _snapped(y)))
+        vertex_X, vertex_Y = _snapped(x), _snapped(y)
+        X, Y = np.take(vertex_X, vertex_index), np.take(vertex_Y, vertex_index)
     i0, j0, nx, ny = _bbox(X, Y, width, height, margin)
     area = (X[:, 1] - X[:, 0]) * (Y[:, 2] - Y[:, 0]) - (X[:, 2] - X[:, 0]) * (Y[:, 1] - Y[:, 0])
     live = np.flatnonzero(((area != 0) | (margin > 0)) & (nx > 0) & (ny > 0))
     flip = area[live] < 0
-    X, Y, x, y = (_oriented(np.take(a, live, axis=0), flip) for a in (X, Y, x, y))
-    planes = [_plane(x, y, corner) for corner in (0, 1)]
+    if shared is None:
+        X, Y, x, y = (_oriented(np.take(a, live, axis=0), flip) for a in (X, Y, x, y))
+    else:  # the vertex indices oriented, then each coordinate gathered once
+        corners = _oriented(np.take(vertex_index, live, axis=0), flip)
+        X, Y, x, y = ([np.take(a, c) for c in corners] for a in (vertex_X, vertex_Y, x, y))
+    inv_area = _inverse_area(x, y)
+    planes = [_plane(x, y, corner, inv_area) for corner in (0, 1)]
     return live, X, Y, flip, planes, (i0[live], j0[live], nx[live], ny[live])
 
 
@@ -65,20 +71,36 @@ def _snapped(a):
     return np.rint(a * SUBPIXEL).astype(np.int64)
 
 
-def _plane(x, y, i):
+def _inverse_area(x, y):
+    """1 / (twice the signed area) of triangles given by corner (x, y: 3 arrays each), 0 for none."""
+    area = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0])
+    return np.divide(1.0, area, out=np.zeros_like(area), where=area != 0)
+
+
+def _plane(x, y, i, inv_area):
     """(A, B, C) with λ_i = A·x + B·y + C at screen point (x, y), for corner i of triangles given
     by corner (x, y: 3 arrays each), from the exact (unsnapped) corners: A and B are the
-    screen-space derivatives of λ_i."""
+    screen-space derivatives of λ_i; `inv_area` is their `_inverse_area`."""
     x1, y1, x2, y2 = x[(i + 1) % 3], y[(i + 1) % 3], x[(i + 2) % 3], y[(i + 2) % 3]
-    area = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0])
-    inv = np.divide(1.0, area, out=np.zeros_like(area), where=area != 0)
-    return (y1 - y2) * inv, (x2 - x1) * inv, (x1 * y2 - x2 * y1) * inv
+    return (y1 - y2) * inv_area, (x2 - x1) * inv_area, (x1 * y2 - x2 * y1) * inv_area
+
+
+def corner_coordinate(
+    clip: np.ndarray | None, shared: tuple[np.ndarray, np.ndarray] | None, tri: np.ndarray, k: int
+) -> np.ndarray:
+    """clip[tri, :, k]: clip coordinate k of the corners of triangles `tri` (n, 3), read from the
+    vertices when the triangles are the mesh's (`shared`); np.take: half the time of indexing."""
+    if shared is None:
+        return np.take(clip[..., k], tri, axis=0)
+    clip_vertices, vertex_index = shared
+    return np.take(clip_vertices[:, k], np.take(vertex_index, tri, axis=0))
 
 
 def screen_planes(clip: np.ndarray, width: int, height: int) -> np.ndarray:
     """(T, 3, 3) barycentric planes of clip-space triangles, corners in their own order."""
     x, y = (a.T for a in _screen(clip, width, height))
-    return np.stack([np.stack(_plane(x, y, i), -1) for i in range(3)], 1)
+    inv_area = _inverse_area(x, y)
+    return np.stack([np.stack(_plane(x, y, i, inv_area), -1) for i in range(3)], 1)
 
 
 def _min3(a):
@@ -169,7 +191,7 @@ def _chunks(counts):
 
 
 def covering(
-    clip: np.ndarray, width: int, height: int, margin: float, shared: tuple[np.ndarray, np.ndarray] | None = None
+    clip: np.ndarray | None, width: int, height: int, margin: float, shared: tuple[np.ndarray, np.ndarray] | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """(pixel, triangle) of every pixel centre within `margin` pixels of a triangle's snapped
     screen projection, whatever the fill rule: every triangle a ray through that centre can meet,
@@ -186,11 +208,11 @@ def covering(
 
 
 def rasterize(
-    clip: np.ndarray, width: int, height: int, shared: tuple[np.ndarray, np.ndarray] | None = None
+    clip: np.ndarray | None, width: int, height: int, shared: tuple[np.ndarray, np.ndarray] | None = None
 ) -> Fragments:
     """Fragments of (n, 3, 4) clip-space triangles (after clipping: every w > 0); `shared`:
     (clip-space vertices, vertex index (n, 3)) when the triangles are the mesh's, unclipped, so
-    that screen positions are computed once per vertex."""
+    that screen positions are computed once per vertex (then `clip` is not read and may be None)."""
     live, X, Y, flip, planes, (i0, j0, nx, ny) = _setup(clip, width, height, shared)
     e0, sa, sb = _edges(X, Y, i0, j0)
     small = np.flatnonzero((nx <= 2) & (ny <= 2))
@@ -209,6 +231,8 @@ def rasterize(
     swapped = flip[t]
     lam = np.stack([lam0, np.where(swapped, lam2, lam1), np.where(swapped, lam1, lam2)], 1)
     tri = live[t]
-    inv_w = 1.0 / clip[tri, :, 3]
-    depth = np.einsum("ij,ij->i", lam, clip[tri, :, 2] * inv_w) / np.einsum("ij,ij->i", lam, inv_w)
+    inv_w = 1.0 / corner_coordinate(clip, shared, tri, 3)
+    depth = np.einsum("ij,ij->i", lam, corner_coordinate(clip, shared, tri, 2) * inv_w) / np.einsum(
+        "ij,ij->i", lam, inv_w
+    )
     return Fragments(pixel, tri, lam, depth)

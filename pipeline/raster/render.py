@@ -10,7 +10,7 @@ from .camera import distance_per_depth, pixel_rays, to_clip
 from .clip import clip_triangles, needs_clipping
 from .composite import composite, halo_sources
 from .geometry import Soup, build_soup
-from .rasterize import covering, rasterize, screen_planes
+from .rasterize import corner_coordinate, covering, rasterize, screen_planes
 from .shade import alpha_mapped, alphas, fragment_coverage, shade
 
 NO_FRAGMENT = np.iinfo(np.uint64).max
@@ -32,13 +32,13 @@ def _nearest_opaque(frags, opaque, n_pixels):
     return winner
 
 
-def _samples(frags, clip, bary, tri, soup, which, planes=None):
+def _samples(frags, clip, shared, bary, tri, soup, which, planes=None):
     """Original triangle and barycentrics of fragments `which`, perspective-correct (§8: λ_i/w_i
     renormalized) or, for objects that ask for it, affine in screen space (§7). With the clipped
     triangles' screen `planes`, also the barycentrics' derivatives along x and y (for textures)."""
     ctri = frags.tri[which]
     lam = frags.lam[which]
-    inv_w = 1.0 / clip[ctri, :, 3]
+    inv_w = 1.0 / corner_coordinate(clip, shared, ctri, 3)
     q = lam * inv_w
     total = q.sum(1, keepdims=True)
     affine = soup.affine[tri[ctri]][:, None]
@@ -73,13 +73,18 @@ class GBuffer:
 def _clipped(soup, camera, width, height):
     """The soup's triangles in clip space, clipped: (clip (n, 3, 4), their corners' barycentrics
     in the original triangles (None when nothing was cut), the original triangle of each, and
-    (clip-space vertices, vertex index) when every triangle is the mesh's own)."""
+    (clip-space vertices, vertex index) when every triangle is the mesh's own; then clip is None:
+    the corners are read from the vertices (`_corners`), not gathered for every triangle)."""
     clip_vertices = to_clip(camera, width, height, soup.vertices)
-    clip = np.take(clip_vertices, soup.vertex_index, axis=0)
     if needs_clipping(clip_vertices, camera, width, height):
-        return *clip_triangles(clip, camera, width, height), None
+        return *clip_triangles(np.take(clip_vertices, soup.vertex_index, axis=0), camera, width, height), None
     # every triangle inside the near, far and guard-band planes: nothing to cut
-    return clip, None, np.arange(len(clip)), (clip_vertices, soup.vertex_index)
+    return None, None, np.arange(len(soup.vertex_index)), (clip_vertices, soup.vertex_index)
+
+
+def _corners(clip, shared):
+    """The clipped triangles' corners (n, 3, 4) in clip space."""
+    return clip if shared is None else np.take(shared[0], shared[1], axis=0)
 
 
 def covering_triangles(
@@ -98,11 +103,11 @@ def gbuffer(scene: Scene, width: int, height: int) -> GBuffer:
     soup = build_soup(scene)
     clip, bary, tri, shared = _clipped(soup, scene.camera, width, height)
     frags = rasterize(clip, width, height, shared)
-    planes = screen_planes(clip, width, height) if any(m.textures for m in soup.materials) else None
+    planes = screen_planes(_corners(clip, shared), width, height) if any(m.textures for m in soup.materials) else None
     t = alphas(soup, tri[frags.tri])
     mapped = np.flatnonzero(alpha_mapped(soup, tri[frags.tri]))
     if len(mapped):  # §9.2 alpha maps: t per fragment, so coverage is known before depth sorting
-        t[mapped] *= fragment_coverage(soup, *_samples(frags, clip, bary, tri, soup, mapped, planes))
+        t[mapped] *= fragment_coverage(soup, *_samples(frags, clip, shared, bary, tri, soup, mapped, planes))
     winner = _nearest_opaque(frags, t >= 1.0, n_pixels)
     hit = np.flatnonzero(winner >= 0)
     far = np.full(n_pixels, np.inf)
@@ -113,8 +118,8 @@ def gbuffer(scene: Scene, width: int, height: int) -> GBuffer:
     layer, dist = layer[front], dist[front]
     order = np.lexsort((frags.tri[layer], dist, frags.pixel[layer]))
     layer, dist = layer[order], dist[order]
-    opaque_tri, opaque_bary, opaque_d = _samples(frags, clip, bary, tri, soup, winner[hit], planes)
-    layer_tri, layer_bary, layer_d = _samples(frags, clip, bary, tri, soup, layer, planes)
+    opaque_tri, opaque_bary, opaque_d = _samples(frags, clip, shared, bary, tri, soup, winner[hit], planes)
+    layer_tri, layer_bary, layer_d = _samples(frags, clip, shared, bary, tri, soup, layer, planes)
     layers = (frags.pixel[layer], dist, layer_tri, layer_bary, layer_d, t[layer])
     return GBuffer(soup, hit, opaque_tri, opaque_bary, opaque_d, far, layers)
 

@@ -71,8 +71,9 @@ def _illuminate(scene, material, terms, P, N, rays=None):
 
 def shading_normal(soup: Soup, tri: np.ndarray, bary: np.ndarray, side: np.ndarray | None = None) -> np.ndarray:
     """The interpolated normal (the facet's on flat objects), turned by `side` (±1) when given."""
-    interpolated = unit(np.einsum("ni,nik->nk", bary, soup.corner_normals[tri]))
-    N = np.where((soup.shading[tri] == FLAT)[:, None], soup.facet_normals[tri], interpolated)
+    N = unit(np.einsum("ni,nik->nk", bary, soup.corner_normals[tri]))
+    if soup.facet_centroids is not None:  # some object is flat-shaded
+        N = np.where((soup.shading[tri] == FLAT)[:, None], soup.facet_normals[tri], N)
     return N if side is None else N * side[:, None]
 
 
