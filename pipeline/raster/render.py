@@ -37,12 +37,16 @@ def _samples(frags, clip, shared, bary, tri, soup, which, planes=None):
     renormalized) or, for objects that ask for it, affine in screen space (§7). With the clipped
     triangles' screen `planes`, also the barycentrics' derivatives along x and y (for textures)."""
     ctri = frags.tri[which]
-    lam = frags.lam[which]
+    lam = np.take(frags.lam, which, axis=0)
     inv_w = 1.0 / corner_coordinate(clip, shared, ctri, 3)
     q = lam * inv_w
     total = q.sum(1, keepdims=True)
-    affine = soup.affine[tri[ctri]][:, None]
-    w = np.where(affine, lam, q / total)
+    affine = soup.affine[tri[ctri]][:, None] if soup.affine.any() else None  # None: no object is affine
+
+    def chosen(screen, perspective):
+        return perspective if affine is None else np.where(affine, screen, perspective)
+
+    w = chosen(lam, q / total)
     # unclipped triangles (bary None) are their own clipped triangles: barycentrics as they are
     in_original = (lambda b: b) if bary is None else (lambda b: np.einsum("nj,njk->nk", b, bary[ctri]))
     if planes is None:
@@ -51,7 +55,7 @@ def _samples(frags, clip, shared, bary, tri, soup, which, planes=None):
     def derivative(axis):
         dlam = planes[ctri, :, axis]
         dq = dlam * inv_w
-        dw = np.where(affine, dlam, (dq - w * dq.sum(1, keepdims=True)) / total)
+        dw = chosen(dlam, (dq - w * dq.sum(1, keepdims=True)) / total)
         return in_original(dw)
 
     return tri[ctri], in_original(w), (derivative(0), derivative(1))

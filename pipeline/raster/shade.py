@@ -71,7 +71,7 @@ def _illuminate(scene, material, terms, P, N, rays=None):
 
 def shading_normal(soup: Soup, tri: np.ndarray, bary: np.ndarray, side: np.ndarray | None = None) -> np.ndarray:
     """The interpolated normal (the facet's on flat objects), turned by `side` (±1) when given."""
-    N = unit(np.einsum("ni,nik->nk", bary, soup.corner_normals[tri]))
+    N = unit(np.einsum("ni,nik->nk", bary, np.take(soup.corner_normals, tri, axis=0)))
     if soup.facet_centroids is not None:  # some object is flat-shaded
         N = np.where((soup.shading[tri] == FLAT)[:, None], soup.facet_normals[tri], N)
     return N if side is None else N * side[:, None]
@@ -81,8 +81,8 @@ def _lit_terms(scene, soup, m, terms, tri, bary, material=None, normal_map=None,
     """The terms `terms` of material entry m (or `material`, its values per sample) at the
     samples, per the object's shading mode (with a normal or bump map's tilt, in Phong shading)."""
     material, mode = material or soup.materials[m], soup.material_shading[m]
-    if mode == PHONG or rays is not None:
-        P = np.einsum("ni,nik->nk", bary, soup.positions[tri])
+    if mode == PHONG or rays is not None:  # np.take: half the time of indexing
+        P = np.einsum("ni,nik->nk", bary, np.take(soup.positions, tri, axis=0))
         N = shading_normal(soup, tri, bary, None if rays is None else rays.side)
         if normal_map is not None:
             N = _mapped_normal(soup, normal_map, tri, bary, dbary, N)
