@@ -75,16 +75,16 @@ def halo_light(
 
 
 def composite(
-    base_rgb: np.ndarray,
-    base_alpha: np.ndarray,
+    rgb: np.ndarray,
+    alpha: np.ndarray,
     far: np.ndarray,
     layers: tuple[np.ndarray, ...],
     halo_lights: Sequence[Light | HaloSource],
     rays: Sequence[np.ndarray] | None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Composite transparent `layers` (pixel, distance, rgb, t), sorted by pixel then distance,
-    over the opaque/background image `base_rgb` (P, 3) whose surfaces lie at distances `far`."""
-    rgb, alpha = base_rgb.copy(), base_alpha.copy()
+    over the opaque/background image `rgb` (P, 3) whose surfaces lie at distances `far`, and its
+    `alpha`: both are updated in place (no copy of the image) and returned."""
     pixel, dist, color, t = layers
     first = np.ones(len(pixel), bool)
     first[1:] = pixel[1:] != pixel[:-1]

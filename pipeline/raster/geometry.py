@@ -92,7 +92,7 @@ def _object_soup(obj, camera, facing):
     geometric = triangle_cross(vertices, mesh.triangles)
     geometric *= np.sign(np.linalg.det(m3))  # a mirroring transform reverses the winding
     if camera.projection == "perspective":
-        towards_viewer = camera.position - positions[:, 0]
+        towards_viewer = np.take(camera.position - vertices, mesh.triangles[:, 0], axis=0)  # per vertex, then gathered
     else:
         towards_viewer = camera.matrix[:3, 2]
     side = models.viewer_side(numpy_ops, geometric, towards_viewer) if facing else None

@@ -132,9 +132,8 @@ def render_samples(scene: Scene, width: int, height: int) -> tuple[np.ndarray, n
     """Render at exactly width × height samples: premultiplied rgb (P, 3) and alpha (P,)."""
     n_pixels = width * height
     r = scene.render
-    rgb = np.zeros((n_pixels, 3))
-    if not r.transparent:
-        rgb[:] = r.background
+    rgb = np.empty((n_pixels, 3))
+    rgb[:] = 0.0 if r.transparent else r.background
     alpha = np.zeros(n_pixels) if r.transparent else np.ones(n_pixels)
     g = gbuffer(scene, width, height)
     rgb[g.hit] = shade(scene, g.soup, g.tri, g.bary, g.dbary)
