@@ -85,15 +85,17 @@ def _plane(x, y, i, inv_area):
     return (y1 - y2) * inv_area, (x2 - x1) * inv_area, (x1 * y2 - x2 * y1) * inv_area
 
 
-def corner_coordinate(
-    clip: np.ndarray | None, shared: tuple[np.ndarray, np.ndarray] | None, tri: np.ndarray, k: int
-) -> np.ndarray:
-    """clip[tri, :, k]: clip coordinate k of the corners of triangles `tri` (n, 3), read from the
-    vertices when the triangles are the mesh's (`shared`); np.take: half the time of indexing."""
+def corner_coordinates(
+    clip: np.ndarray | None, shared: tuple[np.ndarray, np.ndarray] | None, tri: np.ndarray, coordinates: tuple
+) -> list[np.ndarray]:
+    """[clip[tri, :, k] for k in coordinates]: clip coordinates of the corners of triangles `tri`
+    (n, 3 each), read from the vertices when the triangles are the mesh's (`shared`); np.take:
+    half the time of indexing."""
     if shared is None:
-        return np.take(clip[..., k], tri, axis=0)
+        return [np.take(clip[..., k], tri, axis=0) for k in coordinates]
     clip_vertices, vertex_index = shared
-    return np.take(clip_vertices[:, k], np.take(vertex_index, tri, axis=0))
+    corners = np.take(vertex_index, tri, axis=0)
+    return [np.take(clip_vertices[:, k], corners) for k in coordinates]
 
 
 def screen_planes(clip: np.ndarray, width: int, height: int) -> np.ndarray:
@@ -231,8 +233,7 @@ def rasterize(
     swapped = flip[t]
     lam = np.stack([lam0, np.where(swapped, lam2, lam1), np.where(swapped, lam1, lam2)], 1)
     tri = live[t]
-    inv_w = 1.0 / corner_coordinate(clip, shared, tri, 3)
-    depth = np.einsum("ij,ij->i", lam, corner_coordinate(clip, shared, tri, 2) * inv_w) / np.einsum(
-        "ij,ij->i", lam, inv_w
-    )
+    d, w = corner_coordinates(clip, shared, tri, (2, 3))
+    inv_w = 1.0 / w
+    depth = np.einsum("ij,ij->i", lam, d * inv_w) / np.einsum("ij,ij->i", lam, inv_w)
     return Fragments(pixel, tri, lam, depth)

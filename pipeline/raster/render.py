@@ -10,7 +10,7 @@ from .camera import distance_per_depth, pixel_rays, to_clip
 from .clip import clip_triangles, needs_clipping
 from .composite import composite, halo_sources
 from .geometry import Soup, build_soup
-from .rasterize import corner_coordinate, covering, rasterize, screen_planes
+from .rasterize import corner_coordinates, covering, rasterize, screen_planes
 from .shade import alpha_mapped, alphas, fragment_coverage, shade
 
 NO_FRAGMENT = np.iinfo(np.uint64).max
@@ -38,7 +38,7 @@ def _samples(frags, clip, shared, bary, tri, soup, which, planes=None):
     triangles' screen `planes`, also the barycentrics' derivatives along x and y (for textures)."""
     ctri = frags.tri[which]
     lam = np.take(frags.lam, which, axis=0)
-    inv_w = 1.0 / corner_coordinate(clip, shared, ctri, 3)
+    inv_w = 1.0 / corner_coordinates(clip, shared, ctri, (3,))[0]
     q = lam * inv_w
     total = q.sum(1, keepdims=True)
     affine = soup.affine[tri[ctri]][:, None] if soup.affine.any() else None  # None: no object is affine
