@@ -208,6 +208,7 @@ SCHEMA = {
         "form_factors": _string,
         "hemicube": _integer,
         "rays": _integer,
+        "element_rays": _integer,
         "display": _string,
         "seed": _integer,
     },

@@ -188,7 +188,7 @@ class RenderSettings:
     seed: int = 0  # ray tracing: soft-shadow sampling
 
 
-FORM_FACTOR_METHODS = ("hemicube", "rays")
+FORM_FACTOR_METHODS = ("hemicube", "rays", "stochastic")
 RADIOSITY_DISPLAYS = ("solution", "combined")
 
 
@@ -201,9 +201,10 @@ class Radiosity:
     threshold: float = 1e-3  # stop when the unshot power is below this share of the power put in
     max_iterations: int = 100_000  # patches shot at most
     bounces: int | None = None  # reflections after the first (0: direct light only, as Cycles' Max Bounces); None: all
-    form_factors: str = "hemicube"  # or "rays"
+    form_factors: str = "hemicube"  # or "rays", or "stochastic" (rays cast from the shooting patch)
     hemicube: int = 128  # hemicube resolution: pixels across its top face
     rays: int = 4  # form factors by rays: shadow rays per element and patch
+    element_rays: int = 1024  # stochastic form factors: rays a patch casts per element it holds (emitters: by rays)
     display: str = "solution"  # what method = "radiosity" shows: B, or "combined" (local direct + indirect)
     seed: int = 0  # form factors by rays: where the shadow rays end on the patches
 

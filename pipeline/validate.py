@@ -35,6 +35,7 @@ MAX_SHOTS = 10_000_000  # radiosity: patches shot
 MAX_BOUNCES = 10_000  # radiosity: generations of reflected light kept apart
 HEMICUBE_RESOLUTIONS = (8, 2048)  # radiosity: pixels across a hemicube's top face (even)
 MAX_FORM_FACTOR_RAYS = 1024
+ELEMENT_RAYS = (16, 1 << 16)  # radiosity, stochastic form factors: rays a patch casts per element
 
 
 def _fail(where, field, problem):
@@ -235,6 +236,7 @@ def validate_radiosity(settings: Radiosity) -> None:
     if settings.hemicube % 2:
         _fail(where, "hemicube", f"must be even: the side faces are half as tall (got {settings.hemicube})")
     _integer(where, "rays", settings.rays, 1, MAX_FORM_FACTOR_RAYS)
+    _integer(where, "element_rays", settings.element_rays, *ELEMENT_RAYS)
     _choice(where, "display", settings.display, RADIOSITY_DISPLAYS)
     _integer(where, "seed", settings.seed, 0, 2**63 - 1)
 

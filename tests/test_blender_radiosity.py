@@ -24,13 +24,19 @@ CORNELL = Path(__file__).resolve().parents[1] / "scenes" / "cornell-box.toml"
 SIZE, SAMPLES, BOUNCES = 96, 128, 12
 
 
-def cornell(size=SIZE, bounces=BOUNCES):
+def cornell(size=SIZE, bounces=BOUNCES, **settings):
     model = load_recipe(CORNELL)
     return dataclasses.replace(
         model,
         render=dataclasses.replace(model.render, width=size, height=size),
-        radiosity=dataclasses.replace(model.radiosity, bounces=bounces),
+        radiosity=dataclasses.replace(model.radiosity, bounces=bounces, **settings),
     )
+
+
+@pytest.fixture(scope="module")
+def cycles_cornell():
+    """Cycles' path-traced Cornell box, rendered once for the form-factor methods compared with it."""
+    return render_reference(build_reference(cornell()), SAMPLES, BOUNCES)
 
 
 def _red_over_green(image, mask):
@@ -38,16 +44,20 @@ def _red_over_green(image, mask):
     return mean[0] / mean[1]
 
 
-def test_cornell_box_radiosity_matches_cycles_surface_by_surface():
-    model = cornell()
+@pytest.mark.parametrize(
+    "settings", [{}, {"form_factors": "stochastic", "element_rays": 256}], ids=["hemicube", "stochastic"]
+)
+def test_cornell_box_radiosity_matches_cycles_surface_by_surface(cycles_cornell, settings):
+    model = cornell(**settings)
     ours = render(model)
-    reference = render_reference(build_reference(model), SAMPLES, BOUNCES)
+    reference = cycles_cornell
     ids = object_ids(model)
     names = [o.name for o in model.objects]
     a, pixels = surface_means(ours, ids, len(names))
     b, _ = surface_means(reference, ids, len(names))
     assert (pixels >= 14).all(), dict(zip(names, pixels, strict=True))
     relative = np.abs(a / b - 1)
+    print({n: r.round(4).tolist() for n, r in zip(names, a / b - 1, strict=True)})
     assert relative.max() < 0.03, {n: r.round(4).tolist() for n, r in zip(names, relative, strict=True)}
     # colour bleeding: a block's side facing the red wall (−x) is far redder than its front (−y),
     # the short block's side facing the green wall (+x) greener than red, in both images

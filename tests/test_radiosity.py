@@ -13,6 +13,7 @@ from ombrage.pipeline.radiosity.elements import scene_elements
 from ombrage.pipeline.radiosity.hemicube import HemicubeShooter, delta_form_factors
 from ombrage.pipeline.radiosity.rays import RayShooter
 from ombrage.pipeline.radiosity.solve import solve
+from ombrage.pipeline.radiosity.stochastic import StochasticShooter, cosine_directions, stratified
 from ombrage.pipeline.radiosity.subdivide import subdivide
 from ombrage.pipeline.scene import (
     Ambient,
@@ -86,6 +87,11 @@ def form_factor(meshes, method, patch_size, element_size, **options):
     if method == "hemicube":
         shooter = HemicubeShooter(e.corners, options.get("resolution", 128), near=1e-6, far=100.0)
         rows = [shooter.row(e.patches.centroid[p], e.patches.normal[p]) for p in shooters]
+    elif method == "stochastic":
+        shooter = StochasticShooter(e.corners, e.normal, offset=1e-6)
+        counts = np.full(len(shooters), options.get("rays", 4096))
+        shooter.cast(e.patches.corners[shooters], e.patches.normal[shooters], shooters, counts)
+        rows = [shooter.row(p) for p in shooters]
     else:
         shooter = RayShooter(e.centroid, e.normal, e.area, e.soup.positions, 1, offset=1e-6)
         rows = [shooter.row(e.patches.corners[p], e.patches.normal[p], e.patches.area[p]) for p in shooters]
@@ -98,14 +104,14 @@ CEILING = quad([0, 0, 1], [0, 1, 0], [1, 0, 0])  # one unit above, facing −z
 WALL = quad([0, 0, 0], [0, 1, 0], [0, 0, 1])  # x = 0, facing +x, sharing the floor's edge along y
 
 
-@pytest.mark.parametrize("method, tolerance", [("hemicube", 0.004), ("rays", 0.001)])
+@pytest.mark.parametrize("method, tolerance", [("hemicube", 0.004), ("rays", 0.001), ("stochastic", 0.005)])
 def test_two_parallel_unit_squares(method, tolerance):
     exact = parallel_squares(1.0, 1.0, 1.0)  # 0.19982
     assert abs(exact - 0.19982) < 1e-5
     assert form_factor([FLOOR, CEILING], method, 0.25, 0.0625) == pytest.approx(exact, rel=tolerance)
 
 
-@pytest.mark.parametrize("method, tolerance", [("hemicube", 0.002), ("rays", 0.001)])
+@pytest.mark.parametrize("method, tolerance", [("hemicube", 0.002), ("rays", 0.001), ("stochastic", 0.005)])
 def test_two_perpendicular_squares_sharing_an_edge(method, tolerance):
     exact = perpendicular_rectangles(1.0, 1.0, 1.0)  # 0.20004
     assert abs(exact - 0.20004) < 1e-5
@@ -128,6 +134,17 @@ def test_differential_area_to_a_coaxial_disc(method, radius, height):
     above = disc(np.array([0.0, 0.0, height]), radius, 256)
     exact = radius**2 / (radius**2 + height**2)
     assert form_factor([tiny, above], method, 1.0, radius / 8, resolution=256) == pytest.approx(exact, rel=0.005)
+
+
+def test_patch_rays_are_cosine_distributed():
+    """Malley's directions: unit, above the patch, E[cos θ] = 2/3 and E[cos² θ] = 1/2 (for a density
+    cos θ / π over the hemisphere), the azimuth uniform."""
+    d = cosine_directions(stratified(1 << 16, np.random.default_rng(1)))
+    np.testing.assert_allclose(np.linalg.norm(d, axis=1), 1.0, atol=1e-12)
+    assert d[:, 2].min() >= 0
+    assert d[:, 2].mean() == pytest.approx(2 / 3, abs=1e-3) and (d[:, 2] ** 2).mean() == pytest.approx(0.5, abs=1e-3)
+    quadrants = np.bincount((d[:, 0] > 0) * 2 + (d[:, 1] > 0), minlength=4) / len(d)
+    np.testing.assert_allclose(quadrants, 0.25, atol=2e-3)
 
 
 def test_delta_form_factors_are_the_hemicube_formulas():
@@ -183,7 +200,7 @@ def test_furnace_with_limited_bounces_is_the_partial_sum(bounces):
     assert solution.beyond == pytest.approx(0.5 ** (bounces + 1) * 6 * 4.0, rel=2e-4)
 
 
-@pytest.mark.parametrize("method", ["hemicube", "rays"])
+@pytest.mark.parametrize("method", ["hemicube", "rays", "stochastic"])
 def test_energy_emitted_is_absorbed_plus_what_is_left_to_shoot(method):
     """A closed box with one emitting face and a block inside: the power put in equals what the
     surfaces absorbed, Σ A (1 − ρ) (B − E) / ρ, plus what is still unshot (the residual); none
@@ -343,3 +360,19 @@ def test_combined_display_is_the_local_model_plus_the_indirect_light():
         )
     )
     assert (lit[..., :3] >= plain[..., :3] - 1e-6).all() and (lit - plain).max() > 1e-3
+
+
+def test_element_rays_out_of_bounds_are_refused_naming_the_setting(tmp_path):
+    """Too few rays is a recipe error; too many to keep for the scene's patches is refused before
+    any ray is cast (both one line naming radiosity.element_rays)."""
+    from ombrage.pipeline.errors import InputError
+    from ombrage.pipeline.recipe import load_recipe
+
+    recipe = tmp_path / "s.toml"
+    recipe.write_text('[radiosity]\nform_factors = "stochastic"\nelement_rays = 8\n[[objects]]\nmesh = "cube"\n')
+    with pytest.raises(InputError, match=r"s.toml: radiosity: element_rays: must be an integer from 16 to 65536"):
+        load_recipe(recipe)
+    scene = furnace(0.5, 1.0, form_factors="stochastic", element_rays=1 << 16)
+    fine = dataclasses.replace(scene.radiosity, patch_size=0.5, element_size=0.1)
+    with pytest.raises(InputError, match=r"radiosity\.element_rays: 65,536 rays for each of .* elements are more than"):
+        solve(scene, fine)

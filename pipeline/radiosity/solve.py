@@ -15,16 +15,17 @@ reflected b + 1 times is not shot again: it is accounted for in the energy balan
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ..raytrace.bvh import build
 from ..scene import Radiosity, Scene
-from .elements import extent, scene_elements
+from .elements import RadiosityError, extent, scene_elements
 from .hemicube import HemicubeShooter
 from .lights import light_irradiance
 from .rays import RayShooter
+from .stochastic import MAX_KEPT_HITS, PatchRays, StochasticShooter
 
 MAX_ROW_BYTES = 1 << 30  # form-factor rows kept (float32); beyond, a row is computed again when shot again
 
@@ -61,6 +62,17 @@ def _power(radiosity, area):
 
 
 def _shooter(settings, elements, offset, size):
+    if settings.form_factors == "stochastic":
+        if len(elements.area) * settings.element_rays > MAX_KEPT_HITS:
+            raise RadiosityError(
+                f"radiosity.element_rays: {settings.element_rays:,} rays for each of {len(elements.area):,} "
+                f"elements are more than {MAX_KEPT_HITS:,} hits to keep: give fewer rays or a larger element size"
+            )
+        exact = _shooter(replace(settings, form_factors="rays"), elements, offset, size)
+        emitting = elements.per_patch(elements.emission).max(1) > 0
+        counts = np.diff(np.r_[elements.patch_starts, len(elements.area)]) * settings.element_rays
+        rays = StochasticShooter(elements.corners, elements.normal, offset, settings.seed)
+        return PatchRays(exact, rays, emitting, counts)
     if settings.form_factors == "rays":
         return RayShooter(
             elements.centroid,
@@ -74,10 +86,12 @@ def _shooter(settings, elements, offset, size):
     return HemicubeShooter(elements.corners, settings.hemicube, near=offset, far=4 * size)
 
 
-def _row(shooter, elements, p):
+def _row(shooter, elements, p, power):
     """F(p → e) for every element e; what lands on an element's back is lost (surfaces are one-sided)."""
     patches = elements.patches
-    if isinstance(shooter, HemicubeShooter):
+    if isinstance(shooter, PatchRays):
+        row = shooter.row(patches, p, power)
+    elif isinstance(shooter, HemicubeShooter):
         row = shooter.row(patches.centroid[p], patches.normal[p])
     else:
         row = shooter.row(patches.corners[p], patches.normal[p], patches.area[p])
@@ -147,7 +161,7 @@ def solve(
         p = int(np.argmax(power))
         row = rows.get(p)
         if row is None:
-            row = _row(shooter, elements, p)
+            row = _row(shooter, elements, p, power)
             solution.rows += 1
             if len(rows) < budget:
                 rows[p] = row
