@@ -204,7 +204,7 @@ class Radiosity:
     form_factors: str = "hemicube"  # or "rays", or "stochastic" (rays cast from the shooting patch)
     hemicube: int = 128  # hemicube resolution: pixels across its top face
     rays: int = 4  # form factors by rays: shadow rays per element and patch
-    element_rays: int = 1024  # stochastic form factors: rays a patch casts per element it holds (emitters: by rays)
+    element_rays: int = 1024  # stochastic form factors: rays each element casts (as a patch; emitters by rays)
     display: str = "solution"  # what method = "radiosity" shows: B, or "combined" (local direct + indirect)
     seed: int = 0  # form factors by rays: where the shadow rays end on the patches
 

@@ -45,7 +45,9 @@ def _red_over_green(image, mask):
 
 
 @pytest.mark.parametrize(
-    "settings", [{}, {"form_factors": "stochastic", "element_rays": 256}], ids=["hemicube", "stochastic"]
+    "settings",
+    [{}, {"form_factors": "stochastic", "patch_size": 0.5, "element_size": 0.5}],
+    ids=["hemicube", "stochastic"],
 )
 def test_cornell_box_radiosity_matches_cycles_surface_by_surface(cycles_cornell, settings):
     model = cornell(**settings)
@@ -57,7 +59,6 @@ def test_cornell_box_radiosity_matches_cycles_surface_by_surface(cycles_cornell,
     b, _ = surface_means(reference, ids, len(names))
     assert (pixels >= 14).all(), dict(zip(names, pixels, strict=True))
     relative = np.abs(a / b - 1)
-    print({n: r.round(4).tolist() for n, r in zip(names, a / b - 1, strict=True)})
     assert relative.max() < 0.03, {n: r.round(4).tolist() for n, r in zip(names, relative, strict=True)}
     # colour bleeding: a block's side facing the red wall (−x) is far redder than its front (−y),
     # the short block's side facing the green wall (+x) greener than red, in both images

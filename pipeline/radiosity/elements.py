@@ -142,9 +142,12 @@ def extent(corners: ArrayLike) -> float:
 
 
 def sizes(settings: Radiosity, diagonal: float) -> tuple[float, float]:
-    """(patch size, element size) of the settings, their defaults from the scene's diagonal."""
+    """(patch size, element size) of the settings, their defaults from the scene's diagonal. With
+    stochastic form factors every element shoots (a patch of many elements would cast its rays from
+    parts the elements' light does not come from): the patches are the elements."""
     patch = settings.patch_size or diagonal / PATCHES_ACROSS
-    return patch, settings.element_size or patch / ELEMENTS_ACROSS_PATCH
+    element = settings.element_size or patch / ELEMENTS_ACROSS_PATCH
+    return (element, element) if settings.form_factors == "stochastic" else (patch, element)
 
 
 def _check_count(corners, size, limit, setting):

@@ -1,7 +1,7 @@
 """Form factors by rays cast from the shooting patch (Malley's method; stochastic radiosity, Neumann et
-al. 1995): the patch casts rays (a number per element it holds, so that every element's light has as
-many rays behind it) from stratified points over its area in cosine-distributed stratified directions,
-and F(patch → element) is the share of them whose nearest hit is the element's front. Each ray carries
+al. 1995): every element shoots as a patch of its own (`elements.sizes`), casting `element_rays` rays
+from stratified points over its area in cosine-distributed stratified directions, and F(patch →
+element) is the share of them whose nearest hit is the element's front. Each ray carries
 an equal share of the power, so a shot loses exactly what leaves the scene or lands on a back. Its
 cost is the rays; its error is noise, ~1/√(hits), which the elements' Gouraud averaging smooths.
 
