@@ -24,13 +24,19 @@ CORNELL = Path(__file__).resolve().parents[1] / "scenes" / "cornell-box.toml"
 SIZE, SAMPLES, BOUNCES = 96, 128, 12
 
 
-def cornell(size=SIZE, bounces=BOUNCES):
+def cornell(size=SIZE, bounces=BOUNCES, **settings):
     model = load_recipe(CORNELL)
     return dataclasses.replace(
         model,
         render=dataclasses.replace(model.render, width=size, height=size),
-        radiosity=dataclasses.replace(model.radiosity, bounces=bounces),
+        radiosity=dataclasses.replace(model.radiosity, bounces=bounces, **settings),
     )
+
+
+@pytest.fixture(scope="module")
+def cycles_cornell():
+    """Cycles' path-traced Cornell box, rendered once for the form-factor methods compared with it."""
+    return render_reference(build_reference(cornell()), SAMPLES, BOUNCES)
 
 
 def _red_over_green(image, mask):
@@ -38,10 +44,15 @@ def _red_over_green(image, mask):
     return mean[0] / mean[1]
 
 
-def test_cornell_box_radiosity_matches_cycles_surface_by_surface():
-    model = cornell()
+@pytest.mark.parametrize(
+    "settings",
+    [{}, {"form_factors": "stochastic", "patch_size": 0.5, "element_size": 0.5}],
+    ids=["hemicube", "stochastic"],
+)
+def test_cornell_box_radiosity_matches_cycles_surface_by_surface(cycles_cornell, settings):
+    model = cornell(**settings)
     ours = render(model)
-    reference = render_reference(build_reference(model), SAMPLES, BOUNCES)
+    reference = cycles_cornell
     ids = object_ids(model)
     names = [o.name for o in model.objects]
     a, pixels = surface_means(ours, ids, len(names))
