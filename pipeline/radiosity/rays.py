@@ -15,6 +15,14 @@ from ..raytrace.bvh import build, closest_hits
 from .contour import element_to_triangle
 
 
+def triangle_points(corners: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Uniform points (n, 3) of triangles (n, 3, 3) from points of the unit square (n, 2)."""
+    a, b = u[:, 0], u[:, 1]
+    flip = a + b > 1
+    a, b = np.where(flip, 1 - a, a), np.where(flip, 1 - b, b)
+    return corners[:, 0] + a[:, None] * (corners[:, 1] - corners[:, 0]) + b[:, None] * (corners[:, 2] - corners[:, 0])
+
+
 @dataclass
 class RayShooter:
     """Rows of form factors F(patch → element) from element centres to patches, with `samples`
@@ -52,10 +60,7 @@ class RayShooter:
             return np.zeros(0)
         seen = np.zeros(n)
         for _ in range(self.samples):
-            a, b = self.rng.random((2, n))
-            flip = a + b > 1
-            a, b = np.where(flip, 1 - a, a), np.where(flip, 1 - b, b)
-            target = corners[0] + a[:, None] * (corners[1] - corners[0]) + b[:, None] * (corners[2] - corners[0])
+            target = triangle_points(np.broadcast_to(corners, (n, 3, 3)), self.rng.random((2, n)).T)
             ray = target - origins
             distance = np.linalg.norm(ray, axis=1)
             direction = ray / distance[:, None]

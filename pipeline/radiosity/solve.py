@@ -90,11 +90,11 @@ def _row(shooter, elements, p, power):
     """F(p → e) for every element e; what lands on an element's back is lost (surfaces are one-sided:
     patch rays see each hit's side, the others judge it from the patch's centre)."""
     patches = elements.patches
-    if isinstance(shooter, PatchRays) and not shooter.emitting[p]:
-        return shooter.row(patches, p, power).astype(np.float32)
     if isinstance(shooter, PatchRays):
-        row = shooter.row(patches, p, power)
-    elif isinstance(shooter, HemicubeShooter):
+        if not shooter.emitting[p]:
+            return shooter.row(patches, p, power).astype(np.float32)
+        shooter = shooter.exact
+    if isinstance(shooter, HemicubeShooter):
         row = shooter.row(patches.centroid[p], patches.normal[p])
     else:
         row = shooter.row(patches.corners[p], patches.normal[p], patches.area[p])

@@ -16,6 +16,7 @@ import numpy as np
 
 from ..raytrace.bvh import build, closest_hits
 from .hemicube import frame
+from .rays import triangle_points
 
 BATCH_RAYS = 1 << 18  # rays cast per call of the tracer
 MAX_KEPT_HITS = 1 << 28  # elements × rays per element: the rows kept (8 bytes a hit) stay under 2 GiB
@@ -39,14 +40,6 @@ def cosine_directions(u: np.ndarray) -> np.ndarray:
     phi = np.where(first, np.pi / 4 * b / np.where(a == 0, 1, a), np.pi / 2 - np.pi / 4 * a / np.where(b == 0, 1, b))
     x, y = r * np.cos(phi), r * np.sin(phi)
     return np.stack([x, y, np.sqrt(np.maximum(0.0, 1 - x * x - y * y))], 1)
-
-
-def triangle_points(corners: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """Uniform points (n, 3) of triangles (n, 3, 3) from points of the unit square (n, 2)."""
-    a, b = u[:, 0], u[:, 1]
-    flip = a + b > 1
-    a, b = np.where(flip, 1 - a, a), np.where(flip, 1 - b, b)
-    return corners[:, 0] + a[:, None] * (corners[:, 1] - corners[:, 0]) + b[:, None] * (corners[:, 2] - corners[:, 0])
 
 
 @dataclass
@@ -100,8 +93,8 @@ class StochasticShooter:
 
 @dataclass
 class PatchRays:
-    """Rows for progressive refinement by patch rays: emitters by `exact` (a RayShooter), the other
-    patches by `rays` (a StochasticShooter), cast `batch` patches at a time."""
+    """Rows for progressive refinement by patch rays: emitters by `exact` (a RayShooter, `_row` picks
+    it), the other patches by `rays` (a StochasticShooter), cast `batch` patches at a time."""
 
     exact: object
     rays: StochasticShooter
@@ -113,10 +106,8 @@ class PatchRays:
         self.cast = np.zeros(len(self.emitting), bool)
 
     def row(self, patches, p: int, power: np.ndarray) -> np.ndarray:
-        """F(p → e) for every element: exact for an emitter, else from p's rays, cast with those of the
+        """F(p → e) for every element from the rays of p (not an emitter), cast with those of the
         patches with the most unshot `power` (P,) that have none yet."""
-        if self.emitting[p]:
-            return self.exact.row(patches.corners[p], patches.normal[p], patches.area[p])
         if not self.cast[p]:
             waiting = np.flatnonzero(~self.emitting & ~self.cast & (power > 0))
             chosen = np.unique(np.r_[p, waiting[np.argsort(-power[waiting], kind="stable")[: self.batch]]])
