@@ -11,10 +11,12 @@ import pytest
 from ombrage.pipeline.meshes.primitives import cube
 from ombrage.pipeline.radiosity.elements import scene_elements
 from ombrage.pipeline.radiosity.hemicube import HemicubeShooter, delta_form_factors
+from ombrage.pipeline.radiosity.locate import ElementLocator
 from ombrage.pipeline.radiosity.rays import RayShooter
 from ombrage.pipeline.radiosity.solve import solve
 from ombrage.pipeline.radiosity.stochastic import StochasticShooter, cosine_directions, stratified
 from ombrage.pipeline.radiosity.subdivide import subdivide
+from ombrage.pipeline.raytrace.bvh import build, closest_hits
 from ombrage.pipeline.scene import (
     Ambient,
     Camera,
@@ -88,10 +90,11 @@ def form_factor(meshes, method, patch_size, element_size, **options):
         shooter = HemicubeShooter(e.corners, options.get("resolution", 128), near=1e-6, far=100.0)
         rows = [shooter.row(e.patches.centroid[p], e.patches.normal[p]) for p in shooters]
     elif method == "stochastic":
-        shooter = StochasticShooter(e.corners, e.normal, offset=1e-6)
+        locate = ElementLocator(e.origin, e.bary, len(e.soup.positions))
+        shooter = StochasticShooter(e.soup.positions, locate, e.normal, offset=1e-6)
         counts = np.full(len(shooters), options.get("rays", 4096))
         shooter.cast(e.patches.corners[shooters], e.patches.normal[shooters], shooters, counts)
-        rows = [shooter.row(p) for p in shooters]
+        rows = [np.bincount(at, F, minlength=len(e.area)) for at, F in map(shooter.row, shooters)]
     else:
         shooter = RayShooter(e.centroid, e.normal, e.area, e.soup.positions, 1, offset=1e-6)
         rows = [shooter.row(e.patches.corners[p], e.patches.normal[p], e.patches.area[p]) for p in shooters]
@@ -270,6 +273,29 @@ def test_subdivision_is_conforming_and_keeps_the_surface():
     normals = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
     parent = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])[out.origin]
     assert (np.einsum("ij,ij->i", normals, parent) > 0).all()  # the winding is kept
+
+
+def test_element_locator_finds_the_element_a_point_was_drawn_in():
+    """Points drawn strictly inside known elements of a subdivided cube (uneven sizes per face), given
+    as their scene triangle and (u, v) there, are found in those elements; and a ray's hit on the
+    scene's triangles lands in the element that the ray meets when traced against the elements."""
+    mesh = cube(2.0)
+    size = np.where(np.arange(len(mesh.triangles)) % 3 == 0, 0.15, 0.5)
+    out = subdivide(mesh.positions, mesh.triangles, size, 100_000)
+    locate = ElementLocator(out.origin, out.bary, len(mesh.triangles))
+    rng = np.random.default_rng(3)
+    element = rng.integers(0, len(out.origin), 20_000)
+    weights = rng.dirichlet([2.0, 2.0, 2.0], len(element))  # inside, clear of the edges
+    point = np.einsum("nk,nkj->nj", weights, out.bary[element])  # barycentrics in the scene triangle
+    assert (locate(out.origin[element], point[:, 1], point[:, 2]) == element).all()
+    corners = mesh.positions[mesh.triangles]
+    origin = rng.uniform(-0.9, 0.9, (20_000, 3))
+    direction = rng.normal(size=(20_000, 3))
+    direction /= np.linalg.norm(direction, axis=1)[:, None]
+    _, fine, _, _ = closest_hits(build(out.positions[out.triangles]), origin, direction, 0.0, np.inf)
+    _, coarse, u, v = closest_hits(build(corners), origin, direction, 0.0, np.inf)
+    assert (coarse >= 0).all()  # inside a closed cube every ray hits
+    assert (locate(coarse, u, v) == fine).mean() > 0.999  # the rest: on an edge between two elements
 
 
 def test_elements_carry_the_mean_of_the_diffuse_map():

@@ -58,6 +58,16 @@ class Elements:
         sums = np.add.reduceat(weighted, starts, axis=0)
         return sums / np.maximum(self.patches.area, 1e-300).reshape((-1,) + (1,) * (np.ndim(values) - 1))
 
+    def per_patch_of(self, at: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """`per_patch` of values (k, ...) at some elements `at` (k,) ascending, the others 0: the
+        patches they lie in (m,) and the means there (m, ...)."""
+        patch = self.patch[at]
+        starts = np.flatnonzero(np.r_[len(at) > 0, patch[1:] != patch[:-1]])
+        shape = (-1,) + (1,) * (np.ndim(values) - 1)
+        sums = np.add.reduceat(values * self.area[at].reshape(shape), starts, axis=0) if len(at) else values
+        patch = patch[starts]
+        return patch, sums / np.maximum(self.patches.area[patch], 1e-300).reshape(shape)
+
 
 @dataclass
 class Patches:

@@ -24,10 +24,11 @@ from ..scene import Radiosity, Scene
 from .elements import RadiosityError, extent, scene_elements
 from .hemicube import HemicubeShooter
 from .lights import light_irradiance
+from .locate import ElementLocator
 from .rays import RayShooter
 from .stochastic import MAX_KEPT_HITS, PatchRays, StochasticShooter
 
-MAX_ROW_BYTES = 1 << 30  # form-factor rows kept (float32); beyond, a row is computed again when shot again
+MAX_ROW_BYTES = 1 << 30  # shots kept (their rows, some 24 bytes an element reached); beyond, computed again
 
 
 @dataclass
@@ -71,7 +72,8 @@ def _shooter(settings, elements, offset, size):
         exact = _shooter(replace(settings, form_factors="rays"), elements, offset, size)
         emitting = elements.per_patch(elements.emission).max(1) > 0
         counts = np.diff(np.r_[elements.patch_starts, len(elements.area)]) * settings.element_rays
-        rays = StochasticShooter(elements.corners, elements.normal, offset, settings.seed)
+        locate = ElementLocator(elements.origin, elements.bary, len(elements.soup.positions))
+        rays = StochasticShooter(elements.soup.positions, locate, elements.normal, offset, settings.seed)
         return PatchRays(exact, rays, emitting, counts)
     if settings.form_factors == "rays":
         return RayShooter(
@@ -87,24 +89,51 @@ def _shooter(settings, elements, offset, size):
 
 
 def _row(shooter, elements, p, power):
-    """F(p → e) for every element e; what lands on an element's back is lost (surfaces are one-sided:
-    patch rays see each hit's side, the others judge it from the patch's centre)."""
+    """F(p → e) as (elements e ascending, their F), the others 0; what lands on an element's back is
+    lost (surfaces are one-sided: patch rays see each hit's side, the others judge it from the patch's
+    centre)."""
     patches = elements.patches
     if isinstance(shooter, PatchRays):
         if not shooter.emitting[p]:
-            return shooter.row(patches, p, power).astype(np.float32)
+            return shooter.row(patches, p, power)
         shooter = shooter.exact
     if isinstance(shooter, HemicubeShooter):
         row = shooter.row(patches.centroid[p], patches.normal[p])
     else:
         row = shooter.row(patches.corners[p], patches.normal[p], patches.area[p])
     facing = np.einsum("ij,ij->i", patches.centroid[p] - elements.centroid, elements.normal) > 0
-    return np.where(facing, row, 0.0).astype(np.float32)
+    at = np.flatnonzero(facing & (row > 0))
+    return at, row[at].astype(np.float32)
+
+
+@dataclass
+class _Shot:
+    """What shooting a patch p does per unit of its unshot radiosity ΔB_p, kept for its next shots."""
+
+    elements: np.ndarray  # (k,) the elements it reaches
+    gain: np.ndarray  # (k,) their ΔH_e: F(p → e) · A_p / A_e
+    patches: np.ndarray  # (m,) the patches they lie in
+    reflected: np.ndarray  # (m, 3) those patches' ΔB: the area-weighted mean of ρ_e ΔH_e
+    escaped: float  # the share of the power that reaches no element's front: 1 − Σ_e F(p → e)
+
+    @property
+    def nbytes(self) -> int:
+        return self.elements.nbytes + self.gain.nbytes + self.patches.nbytes + self.reflected.nbytes
+
+
+def _shot(shooter, elements, p, power):
+    """The _Shot of patch p (its row of form factors computed now)."""
+    at, F = _row(shooter, elements, p, power)
+    gain = F * (elements.patches.area[p] / np.maximum(elements.area[at], 1e-300))
+    patches, reflected = elements.per_patch_of(at, elements.reflectance[at] * gain[:, None])
+    escaped = max(0.0, 1.0 - float(np.sum(F, dtype=np.float64)))
+    return _Shot(at.astype(np.int32), gain.astype(np.float32), patches, reflected.astype(np.float32), escaped)
 
 
 class _Unshot:
     """Unshot radiosity per generation and patch (G, P, 3); with unlimited bounces one generation
-    that every shot feeds back into, else generations 0 … b + 1, the last never shot."""
+    that every shot feeds back into, else generations 0 … b + 1, the last never shot. `power` is
+    each patch's shootable unshot power (P,), kept up to date."""
 
     def __init__(self, elements, bounces, emission, reflected):
         self.limited = bounces is not None
@@ -114,23 +143,22 @@ class _Unshot:
         self.values[0] += elements.per_patch(emission)
         self.values[min(1, generations - 1)] += elements.per_patch(reflected)
         self.shootable = generations - 1 if self.limited else 1
-
-    def power(self):
-        """Shootable unshot power of each patch (P,)."""
-        return _power(self.values[: self.shootable], self.area).sum(0)
+        self.power = _power(self.values[: self.shootable], self.area).sum(0)
 
     def take(self, p):
         """The patch's shootable unshot radiosity per generation (g, 3), now shot."""
         delta = self.values[: self.shootable, p].copy()
         self.values[: self.shootable, p] = 0.0
+        self.power[p] = 0.0
         return delta
 
-    def receive(self, weights, delta):
-        """Patches whose elements reflect `weights` (P, 3) of each generation's delta (g, 3)."""
+    def receive(self, patches, weights, delta):
+        """Patches (k,) whose elements reflect `weights` (k, 3) of each generation's delta (g, 3)."""
         if self.limited:
-            self.values[1 : self.shootable + 1] += weights[None] * delta[:, None]
+            self.values[1 : self.shootable + 1, patches] += weights[None] * delta[:, None]
         else:
-            self.values[0] += weights * delta[0]
+            self.values[0, patches] += weights * delta[0]
+        self.power[patches] = _power(self.values[: self.shootable, patches], self.area[patches]).sum(0)
 
     def beyond(self):
         return float(_power(self.values[self.shootable :], self.area).sum()) if self.limited else 0.0
@@ -149,34 +177,30 @@ def solve(
     if scene.lights:
         H_light = light_irradiance(scene.lights, elements, build(elements.soup.positions), offset)
     clock["lights"] = time.perf_counter()
-    rho, area, patch_area = elements.reflectance, elements.area, elements.patches.area
-    B = elements.emission + rho * H_light
+    rho, area = elements.reflectance, elements.area
     H_patch = np.zeros((n, 3))
     unshot = _Unshot(elements, settings.bounces, elements.emission, rho * H_light)
     emitted = float(_power(elements.emission, area).sum() + _power(H_light, area).sum())
-    solution = Solution(elements, B, H_light, H_patch, emitted=emitted)
+    solution = Solution(elements, None, H_light, H_patch, emitted=emitted)
     shooter = _shooter(settings, elements, offset, size) if emitted > 0 else None
-    rows, budget = {}, MAX_ROW_BYTES // max(4 * n, 1)
-    power = unshot.power()
+    shots, kept = {}, 0
+    power = unshot.power
     while emitted > 0 and power.sum() > settings.threshold * emitted and solution.shots < settings.max_iterations:
         solution.residuals.append(float(power.sum() / emitted))
         progress(solution.shots, solution.residuals[-1])
         p = int(np.argmax(power))
-        row = rows.get(p)
-        if row is None:
-            row = _row(shooter, elements, p, power)
+        shot = shots.get(p)
+        if shot is None:
+            shot = _shot(shooter, elements, p, power)
             solution.rows += 1
-            if len(rows) < budget:
-                rows[p] = row
-        solution.escaped += power[p] * max(0.0, 1.0 - float(np.sum(row, dtype=np.float64)))
+            if kept + shot.nbytes <= MAX_ROW_BYTES:
+                shots[p], kept = shot, kept + shot.nbytes
+        solution.escaped += power[p] * shot.escaped
         delta = unshot.take(p)
-        gain = row * (patch_area[p] / np.maximum(area, 1e-300))  # ΔH_e per unit of ΔB_p
-        received = gain[:, None] * delta.sum(0)
-        H_patch += received
-        B += rho * received
-        unshot.receive(elements.per_patch(rho * gain[:, None]), delta)
+        H_patch[shot.elements] += shot.gain[:, None] * delta.sum(0)
+        unshot.receive(shot.patches, shot.reflected, delta)
         solution.shots += 1
-        power = unshot.power()
+    solution.radiosity = elements.emission + rho * (H_light + H_patch)
     solution.residuals.append(float(power.sum() / emitted) if emitted > 0 else 0.0)
     solution.unshot, solution.beyond = float(power.sum()), unshot.beyond()
     clock["shooting"] = time.perf_counter()

@@ -1,7 +1,9 @@
 """Form factors by rays cast from the shooting patch (Malley's method; stochastic radiosity, Neumann et
 al. 1995): every element shoots as a patch of its own (`elements.sizes`), casting `element_rays` rays
 from stratified points over its area in cosine-distributed stratified directions, and F(patch →
-element) is the share of them whose nearest hit is the element's front. Each ray carries
+element) is the share of them whose nearest hit is the element's front. The rays are traced against
+the scene's own triangles, far fewer than the elements, and each hit is then placed in the element
+of its triangle that holds it (`locate`): the same hits, found in fewer steps. Each ray carries
 an equal share of the power, so a shot loses exactly what leaves the scene or lands on a back. Its
 cost is the rays; its error is noise, ~1/√(hits), which the elements' Gouraud averaging smooths.
 
@@ -16,6 +18,7 @@ import numpy as np
 
 from ..raytrace.bvh import build, closest_hits
 from .hemicube import frame
+from .locate import ElementLocator
 from .rays import triangle_points
 
 BATCH_RAYS = 1 << 18  # rays cast per call of the tracer
@@ -44,16 +47,18 @@ def cosine_directions(u: np.ndarray) -> np.ndarray:
 
 @dataclass
 class StochasticShooter:
-    """Rows F(patch → element) from rays cast by the patches against the elements' triangles."""
+    """Rows F(patch → element) from rays cast by the patches against the scene's triangles, each hit
+    placed in its element."""
 
-    corners: np.ndarray  # (N, 3, 3) the elements
-    normal: np.ndarray  # (N, 3)
+    blockers: np.ndarray  # (T, 3, 3) the scene's triangles, which the elements tile
+    locate: ElementLocator  # the element at a point of a scene triangle
+    normal: np.ndarray  # (N, 3) the elements' receiving sides
     offset: float
     seed: int = 0
     rows: dict = field(default_factory=dict)  # patch → (elements hit, front hits per element, rays cast)
 
     def __post_init__(self):
-        self.bvh = build(self.corners)
+        self.bvh = build(self.blockers)
         self.rng = np.random.default_rng(self.seed)
 
     def cast(self, corners: np.ndarray, normals: np.ndarray, patches: np.ndarray, counts: np.ndarray) -> None:
@@ -73,22 +78,22 @@ class StochasticShooter:
         direction = np.einsum("nij,nj->ni", frames, local)
         where = np.concatenate([stratified(c, self.rng)[self.rng.permutation(c)] for c in counts])
         origin = triangle_points(np.repeat(corners, counts, 0), where) + self.offset * np.repeat(normals, counts, 0)
-        _, hit, _, _ = closest_hits(self.bvh, origin, direction, 0.0, np.inf)
-        front = hit >= 0
+        _, triangle, u, v = closest_hits(self.bvh, origin, direction, 0.0, np.inf)
+        front = triangle >= 0
+        hit = np.full(len(triangle), -1)
+        hit[front] = self.locate(triangle[front], u[front], v[front])
         front[front] = np.einsum("ij,ij->i", direction[front], self.normal[hit[front]]) < 0
-        size = len(self.corners)
+        size = len(self.normal)
         keys, hits = np.unique(np.repeat(np.arange(k), counts)[front] * size + hit[front], return_counts=True)
         bounds = np.searchsorted(keys, np.arange(k + 1) * size)
         for i, p in enumerate(patches):
             lo, hi = bounds[i], bounds[i + 1]
             self.rows[int(p)] = ((keys[lo:hi] - i * size).astype(np.int32), hits[lo:hi].astype(np.int32), counts[i])
 
-    def row(self, p: int) -> np.ndarray:
-        """F(p → e) for every element (N,), from the rays cast (`cast` first)."""
+    def row(self, p: int) -> tuple[np.ndarray, np.ndarray]:
+        """F(p → e) from the rays cast (`cast` first): the elements reached (ascending) and their F."""
         elements, hits, count = self.rows[p]
-        out = np.zeros(len(self.corners))
-        out[elements] = hits / count
-        return out
+        return elements, (hits / count).astype(np.float32)
 
 
 @dataclass
@@ -105,9 +110,9 @@ class PatchRays:
     def __post_init__(self):
         self.cast = np.zeros(len(self.emitting), bool)
 
-    def row(self, patches, p: int, power: np.ndarray) -> np.ndarray:
-        """F(p → e) for every element from the rays of p (not an emitter), cast with those of the
-        patches with the most unshot `power` (P,) that have none yet."""
+    def row(self, patches, p: int, power: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """F(p → e) (`StochasticShooter.row`) from the rays of p (not an emitter), cast with those of
+        the patches with the most unshot `power` (P,) that have none yet."""
         if not self.cast[p]:
             waiting = np.flatnonzero(~self.emitting & ~self.cast & (power > 0))
             chosen = np.unique(np.r_[p, waiting[np.argsort(-power[waiting], kind="stable")[: self.batch]]])

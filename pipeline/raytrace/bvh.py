@@ -57,7 +57,7 @@ class BVH:
     corners: np.ndarray  # (9, T) first corner v0 and edges e1, e2 of every triangle, by component
 
 
-def _ranges(start, count):
+def ranges(start: np.ndarray, count: np.ndarray) -> np.ndarray:
     """The positions start[i] .. start[i] + count[i] − 1 of every range, concatenated."""
     return np.repeat(start, count) + np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
 
@@ -127,7 +127,7 @@ def _binary(corners):
     level = 0
     while len(todo):
         s, c = start[todo], count[todo]
-        positions = _ranges(s, c)
+        positions = ranges(s, c)
         segment = np.repeat(np.arange(len(todo)), c)
         tri = order[positions]
         goes_left = _sah_left(centroid[tri], tri_lo[tri], tri_hi[tri], segment, c)
@@ -355,7 +355,7 @@ def _packets(ray, octant, origin, inv_dir, t_min, t_max):
     first = np.flatnonzero(np.r_[True, octant[1:] != octant[:-1]])
     size = np.diff(np.r_[first, len(ray)])
     padded = -(-size // PACKET) * PACKET
-    slot = _ranges(np.cumsum(padded) - padded, size)
+    slot = ranges(np.cumsum(padded) - padded, size)
     grid = np.full(padded.sum(), -1)
     grid[slot] = ray
     grid = grid.reshape(-1, PACKET)
