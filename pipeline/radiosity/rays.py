@@ -58,14 +58,14 @@ class RayShooter:
         n = len(origins)
         if not n:
             return np.zeros(0)
-        seen = np.zeros(n)
-        for _ in range(self.samples):
-            target = triangle_points(np.broadcast_to(corners, (n, 3, 3)), self.rng.random((2, n)).T)
-            ray = target - origins
-            distance = np.linalg.norm(ray, axis=1)
-            direction = ray / distance[:, None]
-            _, hit, _, _ = closest_hits(
-                self.bvh, origins, direction, np.zeros(n), distance * (1 - 1e-6) - self.offset, any_hit=True
-            )
-            seen += hit < 0
-        return seen / self.samples
+        # every sample's rays traced at once (the draws as one sample after another would take them)
+        u = self.rng.random((self.samples, 2, n)).transpose(0, 2, 1).reshape(-1, 2)
+        target = triangle_points(np.broadcast_to(corners, (len(u), 3, 3)), u)
+        start = np.tile(origins, (self.samples, 1))
+        ray = target - start
+        distance = np.linalg.norm(ray, axis=1)
+        direction = ray / distance[:, None]
+        _, hit, _, _ = closest_hits(
+            self.bvh, start, direction, np.zeros(len(u)), distance * (1 - 1e-6) - self.offset, any_hit=True
+        )
+        return (hit < 0).reshape(self.samples, n).mean(0)

@@ -158,7 +158,8 @@ class _Unshot:
             self.values[1 : self.shootable + 1, patches] += weights[None] * delta[:, None]
         else:
             self.values[0, patches] += weights * delta[0]
-        self.power[patches] = _power(self.values[: self.shootable, patches], self.area[patches]).sum(0)
+        # _power summed over the generations, as one reduction
+        self.power[patches] = self.values[: self.shootable, patches].sum(axis=(0, 2)) * (self.area[patches] / 3)
 
     def beyond(self):
         return float(_power(self.values[self.shootable :], self.area).sum()) if self.limited else 0.0
