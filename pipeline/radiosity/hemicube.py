@@ -48,11 +48,11 @@ def delta_form_factors(resolution: int) -> tuple[np.ndarray, ...]:
 
 
 def frame(normal: np.ndarray) -> np.ndarray:
-    """An orthonormal frame (u, v, n) as columns, n the normal."""
-    helper = np.array([1.0, 0, 0]) if abs(normal[0]) < 0.9 else np.array([0, 1.0, 0])
+    """Orthonormal frames (..., 3, 3) with columns (u, v, n), n the unit normals (..., 3)."""
+    helper = np.where(np.abs(normal[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
     u = np.cross(normal, helper)
-    u /= np.linalg.norm(u)
-    return np.stack([u, np.cross(normal, u), normal], 1)
+    u /= np.linalg.norm(u, axis=-1, keepdims=True)
+    return np.stack([u, np.cross(normal, u), normal], -1)
 
 
 @dataclass

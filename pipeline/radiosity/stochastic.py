@@ -22,16 +22,26 @@ from .locate import ElementLocator
 from .rays import triangle_points
 
 BATCH_RAYS = 1 << 18  # rays cast per call of the tracer
+TILE = 8  # strata per side of a tile of directions traced together (a packet of the tracer: 64 rays)
 MAX_KEPT_HITS = 1 << 28  # elements × rays per element: the rows kept (8 bytes a hit) stay under 2 GiB
 
 
-def stratified(count: int, rng: np.random.Generator) -> np.ndarray:
-    """`count` points (count, 2) of the unit square, one per cell of a √count × √count jittered grid
-    (the rest, if count is not a square, uniform)."""
+def stratified(count: int, rng: np.random.Generator, copies: int = 1) -> np.ndarray:
+    """`copies` sets of `count` points of the unit square, (copies · count, 2) one set after another:
+    each one point per cell of a √count × √count jittered grid (the rest, if count is not a square,
+    uniform)."""
     side = int(np.sqrt(count))
     i, j = np.divmod(np.arange(side * side), side)
-    grid = (np.stack([i, j], 1) + rng.random((side * side, 2))) / side
-    return np.vstack([grid, rng.random((count - side * side, 2))])
+    grid = (np.stack([i, j], 1) + rng.random((copies, side * side, 2))) / side
+    return np.concatenate([grid, rng.random((copies, count - side * side, 2))], 1).reshape(-1, 2)
+
+
+def tile_order(count: int) -> np.ndarray:
+    """`stratified`'s points reordered (a permutation (count,)) by TILE × TILE tiles of its grid:
+    consecutive points then lie close together, and so do their directions (a packet's rays)."""
+    side = int(np.sqrt(count))
+    i, j = np.divmod(np.arange(side * side), side)
+    return np.r_[np.lexsort((j % TILE, i % TILE, j // TILE, i // TILE)), np.arange(side * side, count)]
 
 
 def cosine_directions(u: np.ndarray) -> np.ndarray:
@@ -63,32 +73,32 @@ class StochasticShooter:
 
     def cast(self, corners: np.ndarray, normals: np.ndarray, patches: np.ndarray, counts: np.ndarray) -> None:
         """Cast `counts` (k,) rays from each patch (corners (k, 3, 3), normals (k, 3)) and keep their rows."""
-        ends = np.cumsum(counts)
-        first = 0
-        while first < len(patches):
-            last = max(first + 1, int(np.searchsorted(ends, ends[first] - counts[first] + BATCH_RAYS, "right")))
-            chosen = slice(first, last)
-            self._cast(corners[chosen], normals[chosen], patches[chosen], counts[chosen])
-            first = last
+        for count in np.unique(counts):
+            same = np.flatnonzero(counts == count)
+            step = max(1, BATCH_RAYS // int(count))
+            for s in range(0, len(same), step):
+                chosen = same[s : s + step]
+                self._cast(corners[chosen], normals[chosen], patches[chosen], int(count))
 
-    def _cast(self, corners, normals, patches, counts):
+    def _cast(self, corners, normals, patches, count):
+        """Cast `count` rays from each of the patches (corners (k, 3, 3), normals (k, 3)) at once."""
         k = len(patches)
-        frames = np.repeat(np.stack([frame(m) for m in normals]), counts, 0)  # (n, 3, 3), columns u, v, normal
-        local = np.concatenate([cosine_directions(stratified(c, self.rng)) for c in counts])
-        direction = np.einsum("nij,nj->ni", frames, local)
-        where = np.concatenate([stratified(c, self.rng)[self.rng.permutation(c)] for c in counts])
-        origin = triangle_points(np.repeat(corners, counts, 0), where) + self.offset * np.repeat(normals, counts, 0)
-        _, triangle, u, v = closest_hits(self.bvh, origin, direction, 0.0, np.inf)
+        # each patch's directions by tiles of their strata: rays that travel together side by side
+        local = cosine_directions(stratified(count, self.rng, k)).reshape(k, count, 3)[:, tile_order(count)]
+        direction = np.einsum("kij,kcj->kci", frame(normals), local).reshape(-1, 3)
+        where = self.rng.permuted(stratified(count, self.rng, k).reshape(k, count, 2), axis=1).reshape(-1, 2)
+        origin = triangle_points(np.repeat(corners, count, 0), where) + self.offset * np.repeat(normals, count, 0)
+        _, triangle, u, v = closest_hits(self.bvh, origin, direction, 0.0, np.inf, grouped=True)
         front = triangle >= 0
         hit = np.full(len(triangle), -1)
         hit[front] = self.locate(triangle[front], u[front], v[front])
         front[front] = np.einsum("ij,ij->i", direction[front], self.normal[hit[front]]) < 0
         size = len(self.normal)
-        keys, hits = np.unique(np.repeat(np.arange(k), counts)[front] * size + hit[front], return_counts=True)
+        keys, hits = np.unique(np.repeat(np.arange(k), count)[front] * size + hit[front], return_counts=True)
         bounds = np.searchsorted(keys, np.arange(k + 1) * size)
         for i, p in enumerate(patches):
             lo, hi = bounds[i], bounds[i + 1]
-            self.rows[int(p)] = ((keys[lo:hi] - i * size).astype(np.int32), hits[lo:hi].astype(np.int32), counts[i])
+            self.rows[int(p)] = ((keys[lo:hi] - i * size).astype(np.int32), hits[lo:hi].astype(np.int32), count)
 
     def row(self, p: int) -> tuple[np.ndarray, np.ndarray]:
         """F(p → e) from the rays cast (`cast` first): the elements reached (ascending) and their F."""
