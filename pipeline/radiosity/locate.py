@@ -2,16 +2,33 @@
 
 The elements of a scene triangle tile it (`subdivide`); each is a triangle of the (u, v) plane,
 u and v the weights of the scene triangle's corners 1 and 2 (as Möller–Trumbore gives them). Each
-scene triangle's unit square is cut into a grid of about four times as many cells as it has elements; a cell
-lists the elements whose (u, v) bounding box meets it. A point is in the element of its cell whose
-least barycentric is greatest (the one it lies in; the nearest, where rounding puts it on an edge).
+scene triangle's unit square is cut into a grid of some sixteen times as many cells as it has
+elements; a cell lists the elements that meet it. A point is in the element of its cell whose least
+barycentric is greatest (the one it lies in; the nearest, where rounding puts it on an edge).
 """
 
 import numpy as np
 
 from ..raytrace.bvh import ranges
 
-CELLS_ACROSS = 2  # grid cells per side over √(elements): about 4 cells an element, few elements a cell
+OVERLAP_MARGIN = 1e-9  # cells are widened by this (in u, v) when listing the elements that meet them
+CELLS_ACROSS = 4  # grid cells per side over √(elements): some 16 cells an element, one to three elements a cell
+
+
+def _overlaps(corner, i, j, side):
+    """Whether triangles (n, 3, 2) of the (u, v) plane meet cells (i, j) of grids `side` across,
+    (n,) each: no edge of the triangle has the whole cell (widened by OVERLAP_MARGIN) outside it."""
+    lo = np.stack([i, j], 1) / side[:, None] - OVERLAP_MARGIN
+    hi = np.stack([i + 1, j + 1], 1) / side[:, None] + OVERLAP_MARGIN
+    cell = np.stack([lo, np.stack([hi[:, 0], lo[:, 1]], 1), hi, np.stack([lo[:, 0], hi[:, 1]], 1)], 1)  # (n, 4, 2)
+    a, b, c = corner[:, 0], corner[:, 1], corner[:, 2]
+    winding = np.sign((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0])
+    meets = np.ones(len(i), bool)
+    for p, q in ((a, b), (b, c), (c, a)):
+        edge, to = (q - p)[:, None], cell - p[:, None]
+        inside = winding[:, None] * (edge[..., 0] * to[..., 1] - edge[..., 1] * to[..., 0])
+        meets &= (inside >= 0).any(1)
+    return meets
 
 
 class ElementLocator:
@@ -37,6 +54,8 @@ class ElementLocator:
         element = np.repeat(np.arange(len(origin)), cells)
         k = ranges(np.zeros(len(origin), np.int64), cells)
         i, j = lo[element, 0] + k // extent[element, 1], lo[element, 1] + k % extent[element, 1]
+        keep = _overlaps(corner[element], i, j, self.side[origin[element]])
+        element, i, j = element[keep], i[keep], j[keep]
         cell = self.first[origin[element]] + i * self.side[origin[element]] + j
         order = np.argsort(cell, kind="stable")
         self.elements = element[order]
@@ -49,7 +68,9 @@ class ElementLocator:
         j = np.clip((v * side).astype(np.int64), 0, side - 1)
         cell = self.first[triangle] + i * side + j
         start, count = self.starts[cell], self.starts[cell + 1] - self.starts[cell]
-        most = np.argsort(-count, kind="stable")  # round k tests the k-th candidate of a prefix of them
+        # round k tests the k-th candidate of a prefix of them (NumPy radix-sorts 16-bit keys)
+        key = -count.astype(np.int16 if count.max(initial=0) < 1 << 15 else np.int64)
+        most = np.argsort(key, kind="stable")
         start, fewer = start[most], -count[most]
         u, v = u[most], v[most]
         found, score = np.full(len(u), -1), np.full(len(u), -np.inf)

@@ -156,10 +156,11 @@ class _Unshot:
         """Patches (k,) whose elements reflect `weights` (k, 3) of each generation's delta (g, 3)."""
         if self.limited:
             self.values[1 : self.shootable + 1, patches] += weights[None] * delta[:, None]
+            shootable = self.values[: self.shootable, patches].sum(0)
         else:
-            self.values[0, patches] += weights * delta[0]
-        # _power summed over the generations, as one reduction
-        self.power[patches] = self.values[: self.shootable, patches].sum(axis=(0, 2)) * (self.area[patches] / 3)
+            shootable = self.values[0, patches] + weights * delta[0]
+            self.values[0, patches] = shootable
+        self.power[patches] = _power(shootable, self.area[patches])
 
     def beyond(self):
         return float(_power(self.values[self.shootable :], self.area).sum()) if self.limited else 0.0
@@ -186,9 +187,12 @@ def solve(
     shooter = _shooter(settings, elements, offset, size) if emitted > 0 else None
     shots, kept = {}, 0
     power = unshot.power
-    while emitted > 0 and power.sum() > settings.threshold * emitted and solution.shots < settings.max_iterations:
-        solution.residuals.append(float(power.sum() / emitted))
-        progress(solution.shots, solution.residuals[-1])
+    while emitted > 0 and solution.shots < settings.max_iterations:
+        residual = float(power.sum() / emitted)
+        if residual <= settings.threshold:
+            break
+        solution.residuals.append(residual)
+        progress(solution.shots, residual)
         p = int(np.argmax(power))
         shot = shots.get(p)
         if shot is None:
