@@ -1,9 +1,10 @@
 """Benchmark: the radiosity solver (course §6) on the Cornell box (scenes/cornell-box.toml) by
-hemicubes and by rays, and at ≈7.5k patches by hemicubes and by stochastic rays; and baking a 512²
-light map (course §9.3). Each case is a whole process (imports included), its runs alternated with
-the other cases' in this one run; the table gives medians of --runs runs. Prints a Markdown table.
+hemicubes and by rays, at ≈7.5k patches by hemicubes and by stochastic rays, at ≈10k (10,560) by
+stochastic rays; and baking a 512² light map (course §9.3). Each case is a whole process (imports
+included), its runs alternated with the other cases' in this one run; the table gives medians of
+--runs runs. Prints a Markdown table.
 
-    .venv/bin/python benchmarks/radiosity.py [--runs 3] [--no-large]
+    .venv/bin/python benchmarks/radiosity.py [--runs 3] [--no-large] [--cases stochastic,bake]
 """
 
 import argparse
@@ -29,9 +30,14 @@ CASES = {
         "element_size": 0.35,
         "form_factors": "stochastic",
     },
+    "Cornell box, ≈10k patches, stochastic (1024 rays per element)": {
+        "patch_size": 0.345,
+        "element_size": 0.345,
+        "form_factors": "stochastic",
+    },
     "512² light map (back wall), bake": {"patch_size": 2.0},
 }
-LARGE = ("Cornell box, ≈7.5k patches, hemicube 128", "Cornell box, ≈7.5k patches, stochastic (1024 rays per element)")
+LARGE = tuple(name for name in CASES if "k patches" in name)
 BAKE = "512² light map (back wall), bake"
 
 
@@ -102,13 +108,16 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--case", help=argparse.SUPPRESS)
     p.add_argument("--runs", type=int, default=3)
-    p.add_argument("--no-large", action="store_true", help="skip the ≈7.5k-patch cases (some 6 minutes a run)")
+    p.add_argument("--no-large", action="store_true", help="skip the cases of thousands of patches (minutes a run)")
+    p.add_argument("--cases", help="only the cases whose names contain one of these comma-separated words")
     args = p.parse_args()
     if args.case:
         result = (bake_case if args.case == BAKE else solve_case)(args.case)
         result["peak_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
         return print(json.dumps(result))
     names = [n for n in CASES if not (args.no_large and n in LARGE)]
+    if args.cases:
+        names = [n for n in names if any(word in n for word in args.cases.split(","))]
     runs = {n: [] for n in names}
     for _ in range(args.runs):  # alternated: the machine's load falls on every case alike
         for name in names:
