@@ -4,13 +4,29 @@ so every engine, EEVEE's viewport included, shows the indirect light. Undoable; 
 maps, images and shared materials are kept."""
 
 import bpy
-from bpy.props import FloatProperty, IntProperty
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
 from ..pipeline.blender.lightmaps import LightMapError, bake_light_maps
 from ..pipeline.radiosity.elements import RadiosityError
-from ..pipeline.scene import Radiosity
+from ..pipeline.scene import FORM_FACTOR_METHODS, Radiosity, SceneError
+from ..pipeline.validate import (
+    ELEMENT_RAYS,
+    HEMICUBE_RESOLUTIONS,
+    MAX_BOUNCES,
+    MAX_FORM_FACTOR_RAYS,
+    validate_radiosity,
+)
 
 DEFAULTS = Radiosity()
+FORM_FACTORS = {
+    "hemicube": ("Hemicube", "Each patch draws every element onto a hemicube (Cohen & Greenberg 1985)"),
+    "rays": ("Rays", "Lambert's contour integral of the patch at each element, with shadow rays"),
+    "stochastic": (
+        "Stochastic",
+        "Every element shoots as a patch, casting cosine-distributed rays (the fastest for many elements; "
+        "emitters by rays)",
+    ),
+}
 
 
 class OMBRAGE_OT_bake_light_map(bpy.types.Operator):
@@ -43,6 +59,46 @@ class OMBRAGE_OT_bake_light_map(bpy.types.Operator):
         max=1.0,
         description="Stop when the unshot power is below this share of the power put in",
     )
+    form_factors: EnumProperty(
+        name="Form Factors",
+        items=[(m, *FORM_FACTORS[m]) for m in FORM_FACTOR_METHODS],
+        default=DEFAULTS.form_factors,
+        description="How the share of a patch's light reaching each element is computed",
+    )
+    hemicube: IntProperty(
+        name="Hemicube Resolution",
+        default=DEFAULTS.hemicube,
+        min=HEMICUBE_RESOLUTIONS[0],
+        max=HEMICUBE_RESOLUTIONS[1],
+        step=2,
+        description="Pixels across the hemicube's top face (even)",
+    )
+    rays: IntProperty(
+        name="Shadow Rays",
+        default=DEFAULTS.rays,
+        min=1,
+        max=MAX_FORM_FACTOR_RAYS,
+        description="Shadow rays per element and patch (form factors by rays, and the emitters' with stochastic)",
+    )
+    element_rays: IntProperty(
+        name="Rays per Element",
+        default=DEFAULTS.element_rays,
+        min=ELEMENT_RAYS[0],
+        max=ELEMENT_RAYS[1],
+        description="Rays each element casts when it shoots (stochastic form factors): fewer are faster and noisier",
+    )
+    limit_bounces: BoolProperty(
+        name="Limit Bounces",
+        default=DEFAULTS.bounces is not None,
+        description="Stop after a number of reflections (as Cycles' Max Bounces) instead of all of them",
+    )
+    bounces: IntProperty(
+        name="Bounces",
+        default=DEFAULTS.bounces or 0,
+        min=0,
+        max=MAX_BOUNCES,
+        description="Reflections after the first (0: the direct light only)",
+    )
     texels_per_unit: FloatProperty(
         name="Texels per Unit",
         default=0.0,
@@ -58,9 +114,47 @@ class OMBRAGE_OT_bake_light_map(bpy.types.Operator):
     def poll(cls, context):
         return any(o.type == "MESH" for o in context.selected_objects)
 
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        for name in ("patch_size", "element_size", "threshold", "form_factors"):
+            layout.prop(self, name)
+        for name, used in (
+            ("hemicube", self.form_factors == "hemicube"),
+            ("rays", self.form_factors != "hemicube"),
+            ("element_rays", self.form_factors == "stochastic"),
+        ):
+            row = layout.row()
+            row.active = used
+            row.prop(self, name)
+        layout.prop(self, "limit_bounces")
+        row = layout.row()
+        row.active = self.limit_bounces
+        row.prop(self, "bounces")
+        layout.prop(self, "texels_per_unit")
+        layout.prop(self, "padding")
+
+    def settings(self) -> Radiosity:
+        """The radiosity settings the operator's properties give."""
+        return Radiosity(
+            patch_size=self.patch_size,
+            element_size=self.element_size,
+            threshold=self.threshold,
+            form_factors=self.form_factors,
+            hemicube=self.hemicube,
+            rays=self.rays,
+            element_rays=self.element_rays,
+            bounces=self.bounces if self.limit_bounces else None,
+        )
+
     def execute(self, context):
         objects = [o for o in context.selected_objects if o.type == "MESH"]
-        settings = Radiosity(patch_size=self.patch_size, element_size=self.element_size, threshold=self.threshold)
+        settings = self.settings()
+        try:
+            validate_radiosity(settings)
+        except SceneError as e:
+            self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
         wm = context.window_manager
         wm.progress_begin(0, 100)
         try:

@@ -113,6 +113,62 @@ def test_the_operator_is_searchable_and_undoable(extension):
     assert {"REGISTER", "UNDO"} <= OMBRAGE_OT_bake_light_map.bl_options
 
 
+class _Layout:
+    """What a redo panel's draw() asks of its layout: each property drawn, and whether active then."""
+
+    def __init__(self, drawn=None):
+        self.active, self.use_property_split, self.drawn = True, False, {} if drawn is None else drawn
+
+    def row(self):
+        return _Layout(self.drawn)
+
+    def prop(self, owner, name):
+        self.drawn[name] = self.active
+
+
+def test_the_redo_panel_greys_out_what_the_form_factors_do_not_use(extension):
+    from types import SimpleNamespace
+
+    from ombrage.addon.bake_operators import OMBRAGE_OT_bake_light_map
+
+    rna = {p.identifier for p in bpy.ops.ombrage.bake_light_map.get_rna_type().properties} - {"rna_type"}
+    expected = {
+        "hemicube": {"hemicube": True, "rays": False, "element_rays": False, "bounces": False},
+        "rays": {"hemicube": False, "rays": True, "element_rays": False, "bounces": False},
+        "stochastic": {"hemicube": False, "rays": True, "element_rays": True, "bounces": True},
+    }
+    for method, active in expected.items():
+        layout = _Layout()
+        op = SimpleNamespace(layout=layout, form_factors=method, limit_bounces=method == "stochastic")
+        OMBRAGE_OT_bake_light_map.draw(op, bpy.context)
+        assert set(layout.drawn) == rna  # every property is drawn
+        assert {name: layout.drawn[name] for name in active} == active, method
+
+
+def test_stochastic_form_factors_bake_the_light_the_hemicube_bakes(extension):
+    """The wall's light map (lit only by the floor's reflection) baked with stochastic rays from the
+    operator's settings holds the hemicube's light within 5 % on average; an odd hemicube resolution
+    is refused in one line, nothing added."""
+    means = {}
+    for method in ("hemicube", "stochastic"):
+        blender_scene(_model())
+        for obj in bpy.data.objects:
+            obj.select_set(obj.type == "MESH")
+        options = {"element_rays": 4096} if method == "stochastic" else {}
+        result = bpy.ops.ombrage.bake_light_map(patch_size=0.5, texels_per_unit=16.0, form_factors=method, **options)
+        assert result == {"FINISHED"}
+        texels = np.array(bpy.data.images["wall Light Map"].pixels[:]).reshape(-1, 4)[:, :3]
+        means[method] = texels[texels.sum(1) > 0].mean(0)
+    assert not np.array_equal(means["stochastic"], means["hemicube"])  # two solutions, two images
+    np.testing.assert_allclose(means["stochastic"], means["hemicube"], rtol=0.05)
+    blender_scene(_model())
+    for obj in bpy.data.objects:
+        obj.select_set(obj.type == "MESH")
+    with pytest.raises(RuntimeError, match="radiosity: hemicube: must be even"):
+        bpy.ops.ombrage.bake_light_map(hemicube=129)
+    assert LIGHT_MAP_UV not in bpy.data.objects["wall"].data.uv_layers
+
+
 def test_usd_export_carries_the_light_maps_and_their_uv_set(extension, tmp_path):
     """The stage names the light-map UV set on every mesh (primvars:OmbrageLightMap, a copy of `st`
     where Blender exported it as the render map) and the light-map texture reads it; rendered from
