@@ -28,7 +28,7 @@ from .locate import ElementLocator
 from .rays import RayShooter
 from .stochastic import MAX_KEPT_HITS, PatchRays, StochasticShooter
 
-MAX_ROW_BYTES = 1 << 30  # shots kept (their rows, some 24 bytes an element reached); beyond, computed again
+MAX_ROW_BYTES = 1 << 30  # shots kept (their rows, 16 to 24 bytes an element reached); beyond, computed again
 
 
 @dataclass
@@ -112,13 +112,18 @@ class _Shot:
 
     elements: np.ndarray  # (k,) the elements it reaches
     gain: np.ndarray  # (k,) their ΔH_e: F(p → e) · A_p / A_e
-    patches: np.ndarray  # (m,) the patches they lie in
+    own_patches: np.ndarray | None  # (m,) the patches they lie in; None where each element is its patch
     reflected: np.ndarray  # (m, 3) those patches' ΔB: the area-weighted mean of ρ_e ΔH_e
     escaped: float  # the share of the power that reaches no element's front: 1 − Σ_e F(p → e)
 
     @property
+    def patches(self) -> np.ndarray:
+        return self.elements if self.own_patches is None else self.own_patches
+
+    @property
     def nbytes(self) -> int:
-        return self.elements.nbytes + self.gain.nbytes + self.patches.nbytes + self.reflected.nbytes
+        kept = (self.elements, self.gain, self.reflected) + (() if self.own_patches is None else (self.own_patches,))
+        return sum(a.nbytes for a in kept)
 
 
 def _shot(shooter, elements, p, power):
@@ -127,7 +132,8 @@ def _shot(shooter, elements, p, power):
     gain = F * (elements.patches.area[p] / np.maximum(elements.area[at], 1e-300))
     patches, reflected = elements.per_patch_of(at, elements.reflectance[at] * gain[:, None])
     escaped = max(0.0, 1.0 - float(np.sum(F, dtype=np.float64)))
-    return _Shot(at.astype(np.int32), gain.astype(np.float32), patches, reflected.astype(np.float32), escaped)
+    own = None if np.array_equal(patches, at) else patches.astype(np.int32)  # stochastic: patches are elements
+    return _Shot(at.astype(np.int32), gain.astype(np.float32), own, reflected.astype(np.float32), escaped)
 
 
 class _Unshot:
