@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from ombrage.pipeline.meshes.primitives import cube
-from ombrage.pipeline.radiosity.elements import scene_elements
+from ombrage.pipeline.radiosity.elements import RadiosityError, scene_elements
 from ombrage.pipeline.radiosity.hemicube import HemicubeShooter, delta_form_factors
 from ombrage.pipeline.radiosity.locate import ElementLocator
 from ombrage.pipeline.radiosity.rays import RayShooter
@@ -402,3 +402,27 @@ def test_element_rays_out_of_bounds_are_refused_naming_the_setting(tmp_path):
     fine = dataclasses.replace(scene.radiosity, patch_size=0.5, element_size=0.1)
     with pytest.raises(InputError, match=r"radiosity\.element_rays: 65,536 rays for each of .* elements are more than"):
         solve(scene, fine)
+
+
+@pytest.mark.parametrize(
+    "settings, message",
+    [
+        (
+            {"patch_size": 0.01},
+            r"radiosity\.element_size: 0\.0025 \(the patch size 0\.01 / 4\) cuts the scene's surface into more",
+        ),
+        ({"patch_size": 0.05, "element_size": 0.05}, r"radiosity\.patch_size: 0\.05 cuts the scene's surface"),
+        (
+            {"patch_size": 1.0, "element_size": 0.02, "form_factors": "stochastic"},
+            r"radiosity\.element_size: 0\.02 \(stochastic form factors: every element is a patch\) cuts .* "
+            r"\(at most 20,000\): give a larger element size",
+        ),
+    ],
+)
+def test_sizes_cutting_too_many_patches_name_the_setting_to_change(settings, message):
+    """A size that cuts a 2-unit cube (24 units² of surface) into more elements or patches than the
+    solver takes is refused naming the setting the artist can change and where the size came from:
+    with stochastic form factors the patches are the elements, so the element size."""
+    scene = Scene(objects=[Object("cube", cube(2.0))], radiosity=Radiosity(**settings))
+    with pytest.raises(RadiosityError, match=message):
+        scene_elements(scene, scene.radiosity)

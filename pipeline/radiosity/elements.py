@@ -160,15 +160,32 @@ def sizes(settings: Radiosity, diagonal: float) -> tuple[float, float]:
     return (element, element) if settings.form_factors == "stochastic" else (patch, element)
 
 
-def _check_count(corners, size, limit, setting):
+def _size_source(settings: Radiosity, patches: bool) -> tuple[str, str]:
+    """The setting the patch (`patches`) or element size comes from, and how it was derived from
+    others ('' when given): with stochastic form factors the patches are the elements."""
+    if patches and settings.form_factors != "stochastic":
+        return "patch_size", "" if settings.patch_size else f"the scene's diagonal / {PATCHES_ACROSS}"
+    patch = f"the patch size {settings.patch_size:g}" if settings.patch_size else "the default patch size"
+    derived = "" if settings.element_size else f"{patch} / {ELEMENTS_ACROSS_PATCH}"
+    if patches:
+        derived = "; ".join(filter(None, [derived, "stochastic form factors: every element is a patch"]))
+    return "element_size", derived
+
+
+def _sized(size: float, derived: str) -> str:
+    return f"{size:g} ({derived})" if derived else f"{size:g}"
+
+
+def _check_count(corners, size, limit, source):
     """Refuse a size that must cut the surface into more than `limit` triangles: one whose edges
-    are at most `size` long covers at most √3/4 size² (equilateral)."""
+    are at most `size` long covers at most √3/4 size² (equilateral). `source`: `_size_source`'s."""
     cross = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
     least = 0.5 * np.linalg.norm(cross, axis=1).sum() / (np.sqrt(3) / 4 * size * size)
     if least > limit:
+        setting, derived = source
         raise RadiosityError(
-            f"radiosity.{setting}: {size:g} cuts the scene's surface into more than {least:,.0f} "
-            f"triangles (at most {limit:,}): give a larger size"
+            f"radiosity.{setting}: {_sized(size, derived)} cuts the scene's surface into more than "
+            f"{least:,.0f} triangles (at most {limit:,}): give a larger {setting.replace('_', ' ')}"
         )
 
 
@@ -177,23 +194,25 @@ def scene_elements(scene: Scene, settings: Radiosity) -> Elements:
     soup = build_soup(scene, facing=False)
     positions, triangles = _topology(scene, soup)
     patch_size, element_size = sizes(settings, extent(soup.positions))
-    _check_count(soup.positions, element_size, MAX_ELEMENTS, "element_size")
-    _check_count(soup.positions, patch_size, MAX_PATCHES, "patch_size")
+    patch_source, element_source = _size_source(settings, True), _size_source(settings, False)
+    _check_count(soup.positions, element_size, MAX_ELEMENTS, element_source)
+    _check_count(soup.positions, patch_size, MAX_PATCHES, patch_source)
     emitting = np.array(
         [np.any(np.asarray(m.emission) > 0) and m.active_terms.emission for m in soup.materials] or [False]
     )[soup.material]
     try:  # emitters are shot element by element: their light is the one that shows the approximations most
         patch_mesh = subdivide(positions, triangles, np.where(emitting, element_size, patch_size), MAX_PATCHES)
     except ValueError as e:
+        setting, derived = patch_source
         raise RadiosityError(
-            f"radiosity.patch_size: {patch_size:g} cuts the scene into {e} "
-            f"(at most {MAX_PATCHES:,} patches): give a larger patch size"
+            f"radiosity.{setting}: {_sized(patch_size, derived)} cuts the scene into {e} "
+            f"(at most {MAX_PATCHES:,} patches): give a larger {setting.replace('_', ' ')}"
         ) from None
     try:
         fine = subdivide(patch_mesh.positions, patch_mesh.triangles, element_size, MAX_ELEMENTS)
     except ValueError as e:
         raise RadiosityError(
-            f"radiosity.element_size: {element_size:g} cuts the scene into {e} "
+            f"radiosity.element_size: {_sized(element_size, element_source[1])} cuts the scene into {e} "
             f"(at most {MAX_ELEMENTS:,} elements): give a larger element size"
         ) from None
     by_patch = np.argsort(fine.origin, kind="stable")  # each patch's elements side by side
