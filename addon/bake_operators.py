@@ -70,7 +70,6 @@ class OMBRAGE_OT_bake_light_map(bpy.types.Operator):
         default=DEFAULTS.hemicube,
         min=HEMICUBE_RESOLUTIONS[0],
         max=HEMICUBE_RESOLUTIONS[1],
-        step=2,
         description="Pixels across the hemicube's top face (even)",
     )
     rays: IntProperty(
@@ -117,12 +116,15 @@ class OMBRAGE_OT_bake_light_map(bpy.types.Operator):
     def draw(self, context):
         layout = self.layout
         layout.use_property_split = True
-        for name in ("patch_size", "element_size", "threshold", "form_factors"):
-            layout.prop(self, name)
+        stochastic = self.form_factors == "stochastic"
         for name, used in (
+            ("patch_size", not stochastic or self.element_size == 0),  # stochastic: elements are patches
+            ("element_size", True),
+            ("threshold", True),
+            ("form_factors", True),
             ("hemicube", self.form_factors == "hemicube"),
             ("rays", self.form_factors != "hemicube"),
-            ("element_rays", self.form_factors == "stochastic"),
+            ("element_rays", stochastic),
         ):
             row = layout.row()
             row.active = used

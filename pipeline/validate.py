@@ -218,7 +218,7 @@ def validate_radiosity(settings: Radiosity) -> None:
     where = "radiosity"
     for name in ("patch_size", "element_size"):
         _non_negative(where, name, getattr(settings, name), ())
-    if settings.patch_size and settings.element_size > settings.patch_size:
+    if settings.patch_size and settings.element_size > settings.patch_size and settings.form_factors != "stochastic":
         _fail(
             where,
             "element_size",

@@ -133,16 +133,21 @@ def test_the_redo_panel_greys_out_what_the_form_factors_do_not_use(extension):
 
     rna = {p.identifier for p in bpy.ops.ombrage.bake_light_map.get_rna_type().properties} - {"rna_type"}
     expected = {
-        "hemicube": {"hemicube": True, "rays": False, "element_rays": False, "bounces": False},
-        "rays": {"hemicube": False, "rays": True, "element_rays": False, "bounces": False},
-        "stochastic": {"hemicube": False, "rays": True, "element_rays": True, "bounces": True},
+        "hemicube": {"hemicube": True, "rays": False, "element_rays": False},
+        "rays": {"hemicube": False, "rays": True, "element_rays": False},
+        "stochastic": {"hemicube": False, "rays": True, "element_rays": True},
     }
     for method, active in expected.items():
-        layout = _Layout()
-        op = SimpleNamespace(layout=layout, form_factors=method, limit_bounces=method == "stochastic")
-        OMBRAGE_OT_bake_light_map.draw(op, bpy.context)
-        assert set(layout.drawn) == rna  # every property is drawn
-        assert {name: layout.drawn[name] for name in active} == active, method
+        for limit in (False, True):
+            for element_size in (0.0, 0.25):
+                layout = _Layout()
+                op = SimpleNamespace(layout=layout, form_factors=method, limit_bounces=limit, element_size=element_size)
+                OMBRAGE_OT_bake_light_map.draw(op, bpy.context)
+                assert set(layout.drawn) == rna  # every property is drawn
+                assert {name: layout.drawn[name] for name in active} == active, method
+                assert layout.drawn["bounces"] is limit
+                # stochastic: the patch size only sets the default element size
+                assert layout.drawn["patch_size"] is (method != "stochastic" or element_size == 0)
 
 
 def test_stochastic_form_factors_bake_the_light_the_hemicube_bakes(extension):

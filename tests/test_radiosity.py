@@ -426,3 +426,13 @@ def test_sizes_cutting_too_many_patches_name_the_setting_to_change(settings, mes
     scene = Scene(objects=[Object("cube", cube(2.0))], radiosity=Radiosity(**settings))
     with pytest.raises(RadiosityError, match=message):
         scene_elements(scene, scene.radiosity)
+
+
+def test_stochastic_elements_may_be_larger_than_the_unused_patch_size():
+    """With stochastic form factors every element is a patch, so an element size over the patch size
+    is no contradiction (the patch size only sets the default element size); otherwise it is refused."""
+    from ombrage.pipeline.validate import SceneError, validate_radiosity
+
+    validate_radiosity(Radiosity(patch_size=0.5, element_size=1.0, form_factors="stochastic"))
+    with pytest.raises(SceneError, match="radiosity: element_size: must not exceed the patch size 0.5"):
+        validate_radiosity(Radiosity(patch_size=0.5, element_size=1.0))

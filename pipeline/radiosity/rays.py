@@ -14,6 +14,8 @@ import numpy as np
 from ..raytrace.bvh import build, closest_hits
 from .contour import element_to_triangle
 
+BATCH_RAYS = 1 << 18  # rays traced per call of the tracer (bounds the temporaries)
+
 
 def triangle_points(corners: np.ndarray, u: np.ndarray) -> np.ndarray:
     """Uniform points (n, 3) of triangles (n, 3, 3) from points of the unit square (n, 2)."""
@@ -58,14 +60,20 @@ class RayShooter:
         n = len(origins)
         if not n:
             return np.zeros(0)
-        # every sample's rays traced at once (the draws as one sample after another would take them)
-        u = self.rng.random((self.samples, 2, n)).transpose(0, 2, 1).reshape(-1, 2)
-        target = triangle_points(np.broadcast_to(corners, (len(u), 3, 3)), u)
-        start = np.tile(origins, (self.samples, 1))
-        ray = target - start
-        distance = np.linalg.norm(ray, axis=1)
-        direction = ray / distance[:, None]
-        _, hit, _, _ = closest_hits(
-            self.bvh, start, direction, np.zeros(len(u)), distance * (1 - 1e-6) - self.offset, any_hit=True
-        )
-        return (hit < 0).reshape(self.samples, n).mean(0)
+        # the samples' rays traced together, up to BATCH_RAYS at a time (the same draws as one
+        # sample after another)
+        seen = []
+        step = max(1, BATCH_RAYS // n)
+        for first in range(0, self.samples, step):
+            count = min(step, self.samples - first)
+            u = self.rng.random((count, 2, n)).transpose(0, 2, 1).reshape(-1, 2)
+            target = triangle_points(np.broadcast_to(corners, (len(u), 3, 3)), u)
+            start = np.tile(origins, (count, 1))
+            ray = target - start
+            distance = np.linalg.norm(ray, axis=1)
+            direction = ray / distance[:, None]
+            _, hit, _, _ = closest_hits(
+                self.bvh, start, direction, np.zeros(len(u)), distance * (1 - 1e-6) - self.offset, any_hit=True
+            )
+            seen.append((hit < 0).reshape(count, n))
+        return np.concatenate(seen).mean(0)

@@ -6,7 +6,8 @@ each step, the patch with the most unshot power ΔB_p · A_p shoots it, and ever
   ΔH_e = F(p → e) · A_p / A_e · ΔB_p,   ΔB_e = ρ_e ΔH_e,
 which it owes in turn (added to its patch's unshot radiosity). The residual, the unshot power over
 the power the sources put in, falls below `threshold` or the shots reach `max_iterations`.
-A patch's form-factor row (hemicube or rays) is computed the first time it shoots, and kept.
+A patch's form-factor row (hemicube, rays or stochastic rays) is computed the first time it shoots
+and kept, as what the shot does (sparse: the elements it reaches), within MAX_ROW_BYTES.
 
 With `bounces` = b (the reflections after the first, as Cycles' Max Bounces: 0 is direct light
 only), unshot radiosity is kept per generation (how many times it has been reflected) and light
@@ -28,13 +29,13 @@ from .locate import ElementLocator
 from .rays import RayShooter
 from .stochastic import MAX_KEPT_HITS, PatchRays, StochasticShooter
 
-MAX_ROW_BYTES = 1 << 30  # shots kept (their rows, 16 to 24 bytes an element reached); beyond, computed again
+MAX_ROW_BYTES = 1 << 30  # shots kept (~9 to 24 bytes an element reached, 20 where patches are elements)
 
 
 @dataclass
 class Solution:
     elements: object  # Elements
-    radiosity: np.ndarray  # (N, 3) B
+    radiosity: np.ndarray | None  # (N, 3) B, once solved
     light_irradiance: np.ndarray  # (N, 3) H from the scene's lights (direct, with shadows)
     patch_irradiance: np.ndarray  # (N, 3) H from the patches: emitters' direct light and all interreflection
     residuals: list = field(default_factory=list)  # the residual before each shot, then after the last

@@ -16,22 +16,27 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..raytrace.bvh import build, closest_hits
+from ..raytrace.bvh import FAN, build, closest_hits
 from .hemicube import frame
 from .locate import ElementLocator
-from .rays import triangle_points
+from .rays import BATCH_RAYS, triangle_points
 
-BATCH_RAYS = 1 << 18  # rays cast per call of the tracer
-TILE = 8  # strata per side of a tile of directions traced together (a packet of the tracer: 64 rays)
+TILE = FAN  # strata per side of a tile of directions traced together: a packet of the tracer, FAN² rays
 MAX_KEPT_HITS = 1 << 28  # elements × rays per element: the rows kept (8 bytes a hit) stay under 2 GiB
+
+
+def _cells(count):
+    """The √count × √count grid `stratified` jitters: its side and each cell's row and column."""
+    side = int(np.sqrt(count))
+    i, j = np.divmod(np.arange(side * side), side)
+    return side, i, j
 
 
 def stratified(count: int, rng: np.random.Generator, copies: int = 1) -> np.ndarray:
     """`copies` sets of `count` points of the unit square, (copies · count, 2) one set after another:
     each one point per cell of a √count × √count jittered grid (the rest, if count is not a square,
     uniform)."""
-    side = int(np.sqrt(count))
-    i, j = np.divmod(np.arange(side * side), side)
+    side, i, j = _cells(count)
     grid = (np.stack([i, j], 1) + rng.random((copies, side * side, 2))) / side
     return np.concatenate([grid, rng.random((copies, count - side * side, 2))], 1).reshape(-1, 2)
 
@@ -39,8 +44,7 @@ def stratified(count: int, rng: np.random.Generator, copies: int = 1) -> np.ndar
 def tile_order(count: int) -> np.ndarray:
     """`stratified`'s points reordered (a permutation (count,)) by TILE × TILE tiles of its grid:
     consecutive points then lie close together, and so do their directions (a packet's rays)."""
-    side = int(np.sqrt(count))
-    i, j = np.divmod(np.arange(side * side), side)
+    side, i, j = _cells(count)
     return np.r_[np.lexsort((j % TILE, i % TILE, j // TILE, i // TILE)), np.arange(side * side, count)]
 
 
@@ -86,7 +90,9 @@ class StochasticShooter:
         # each patch's directions by tiles of their strata: rays that travel together side by side
         local = cosine_directions(stratified(count, self.rng, k)).reshape(k, count, 3)[:, tile_order(count)]
         direction = np.einsum("kij,kcj->kci", frame(normals), local).reshape(-1, 3)
-        where = self.rng.permuted(stratified(count, self.rng, k).reshape(k, count, 2), axis=1).reshape(-1, 2)
+        points = stratified(count, self.rng, k).reshape(k, count, 2)
+        shuffle = self.rng.permuted(np.broadcast_to(np.arange(count), (k, count)), axis=1)  # whole points
+        where = np.take_along_axis(points, shuffle[..., None], 1).reshape(-1, 2)
         origin = triangle_points(np.repeat(corners, count, 0), where) + self.offset * np.repeat(normals, count, 0)
         _, triangle, u, v = closest_hits(self.bvh, origin, direction, 0.0, np.inf, grouped=True)
         front = triangle >= 0
