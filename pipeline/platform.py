@@ -5,7 +5,8 @@ import ctypes
 import os
 import sys
 
-M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
+M_TRIM_THRESHOLD, M_TOP_PAD, M_MMAP_THRESHOLD = -1, -2, -3
+TOP_PAD = 1 << 28  # the heap grows 256 MiB at a time
 
 
 def one_blas_thread() -> None:
@@ -21,11 +22,18 @@ def keep_freed_memory() -> bool:
 
     By default glibc maps every block over 32 MB fresh from the kernel and returns it on free, so a
     renderer that allocates the same large temporaries each frame pays a page fault per 4 KiB each
-    time (about a third of a 1M-triangle frame here). No-op where glibc is not the allocator."""
+    time (about a third of a 1M-triangle frame here). Growing the heap TOP_PAD at a time lets the
+    kernel back it with few, large pages: when this machine faulted slowly, the 1M-triangle process
+    spent 1.8–5.3 s in the kernel without it and 0.2–0.3 s with it. No-op where glibc is not the
+    allocator."""
     if not sys.platform.startswith("linux") or os.environ.get("OMBRAGE_DEFAULT_MALLOC"):
         return False
     try:
         libc = ctypes.CDLL("libc.so.6")
-        return bool(libc.mallopt(M_MMAP_THRESHOLD, 1 << 30) and libc.mallopt(M_TRIM_THRESHOLD, 1 << 31))
+        return bool(
+            libc.mallopt(M_MMAP_THRESHOLD, 1 << 30)
+            and libc.mallopt(M_TRIM_THRESHOLD, 1 << 31)
+            and libc.mallopt(M_TOP_PAD, TOP_PAD)
+        )
     except (OSError, AttributeError):
         return False
