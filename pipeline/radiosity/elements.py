@@ -52,11 +52,9 @@ class Elements:
         return np.flatnonzero(np.r_[True, self.patch[1:] != self.patch[:-1]])
 
     def per_patch(self, values: np.ndarray) -> np.ndarray:
-        """Per patch, the area-weighted mean (P, ...) of element values (N, ...)."""
-        starts = self.patch_starts
-        weighted = values * self.area.reshape((-1,) + (1,) * (np.ndim(values) - 1))
-        sums = np.add.reduceat(weighted, starts, axis=0)
-        return sums / np.maximum(self.patches.area, 1e-300).reshape((-1,) + (1,) * (np.ndim(values) - 1))
+        """Per patch, the area-weighted mean (P, ...) of element values (N, ...) (every patch has
+        elements)."""
+        return self.per_patch_of(np.arange(len(self.area)), values)[1]
 
     def per_patch_of(self, at: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """`per_patch` of values (k, ...) at some elements `at` (k,) ascending, the others 0: the
@@ -172,8 +170,12 @@ def _size_source(settings: Radiosity, patches: bool) -> tuple[str, str]:
     return "element_size", derived
 
 
-def _sized(size: float, derived: str) -> str:
-    return f"{size:g} ({derived})" if derived else f"{size:g}"
+def _too_fine(source: tuple[str, str], size: float, cuts: str) -> RadiosityError:
+    """The error for a size (`_size_source`'s setting and derivation) that `cuts` the scene too finely."""
+    setting, derived = source
+    named = f"{size:g} ({derived})" if derived else f"{size:g}"
+    larger = setting.replace("_", " ")
+    return RadiosityError(f"radiosity.{setting}: {named} cuts the scene{cuts}: give a larger {larger}")
 
 
 def _check_count(corners, size, limit, source):
@@ -182,11 +184,7 @@ def _check_count(corners, size, limit, source):
     cross = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
     least = 0.5 * np.linalg.norm(cross, axis=1).sum() / (np.sqrt(3) / 4 * size * size)
     if least > limit:
-        setting, derived = source
-        raise RadiosityError(
-            f"radiosity.{setting}: {_sized(size, derived)} cuts the scene's surface into more than "
-            f"{least:,.0f} triangles (at most {limit:,}): give a larger {setting.replace('_', ' ')}"
-        )
+        raise _too_fine(source, size, f"'s surface into more than {least:,.0f} triangles (at most {limit:,})")
 
 
 def scene_elements(scene: Scene, settings: Radiosity) -> Elements:
@@ -203,18 +201,11 @@ def scene_elements(scene: Scene, settings: Radiosity) -> Elements:
     try:  # emitters are shot element by element: their light is the one that shows the approximations most
         patch_mesh = subdivide(positions, triangles, np.where(emitting, element_size, patch_size), MAX_PATCHES)
     except ValueError as e:
-        setting, derived = patch_source
-        raise RadiosityError(
-            f"radiosity.{setting}: {_sized(patch_size, derived)} cuts the scene into {e} "
-            f"(at most {MAX_PATCHES:,} patches): give a larger {setting.replace('_', ' ')}"
-        ) from None
+        raise _too_fine(patch_source, patch_size, f" into {e} (at most {MAX_PATCHES:,} patches)") from None
     try:
         fine = subdivide(patch_mesh.positions, patch_mesh.triangles, element_size, MAX_ELEMENTS)
     except ValueError as e:
-        raise RadiosityError(
-            f"radiosity.element_size: {_sized(element_size, element_source[1])} cuts the scene into {e} "
-            f"(at most {MAX_ELEMENTS:,} elements): give a larger element size"
-        ) from None
+        raise _too_fine(element_source, element_size, f" into {e} (at most {MAX_ELEMENTS:,} elements)") from None
     by_patch = np.argsort(fine.origin, kind="stable")  # each patch's elements side by side
     patch, triangles = fine.origin[by_patch], fine.triangles[by_patch]
     # an element's corners in its scene triangle: through its patch's corners

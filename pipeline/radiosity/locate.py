@@ -15,14 +15,14 @@ OVERLAP_MARGIN = 1e-9  # cells are widened by this (in u, v) when listing the el
 CELLS_ACROSS = 4  # grid cells per side over √(elements): some 16 cells an element, one to three elements a cell
 
 
-def _overlaps(corner, i, j, side):
-    """Whether triangles (n, 3, 2) of the (u, v) plane meet cells (i, j) of grids `side` across,
-    (n,) each: no edge of the triangle has the whole cell (widened by OVERLAP_MARGIN) outside it."""
+def _overlaps(corner, winding, i, j, side):
+    """Whether triangles (n, 3, 2) of the (u, v) plane, wound `winding` (n,) (±1), meet cells (i, j)
+    of grids `side` across, (n,) each: no edge of the triangle has the whole cell (widened by
+    OVERLAP_MARGIN) outside it."""
     lo = np.stack([i, j], 1) / side[:, None] - OVERLAP_MARGIN
     hi = np.stack([i + 1, j + 1], 1) / side[:, None] + OVERLAP_MARGIN
     cell = np.stack([lo, np.stack([hi[:, 0], lo[:, 1]], 1), hi, np.stack([lo[:, 0], hi[:, 1]], 1)], 1)  # (n, 4, 2)
     a, b, c = corner[:, 0], corner[:, 1], corner[:, 2]
-    winding = np.sign((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0])
     meets = np.ones(len(i), bool)
     for p, q in ((a, b), (b, c), (c, a)):
         edge, to = (q - p)[:, None], cell - p[:, None]
@@ -54,7 +54,7 @@ class ElementLocator:
         element = np.repeat(np.arange(len(origin)), cells)
         k = ranges(np.zeros(len(origin), np.int64), cells)
         i, j = lo[element, 0] + k // extent[element, 1], lo[element, 1] + k % extent[element, 1]
-        keep = _overlaps(corner[element], i, j, self.side[origin[element]])
+        keep = _overlaps(corner[element], np.sign(det)[element], i, j, self.side[origin[element]])
         element, i, j = element[keep], i[keep], j[keep]
         cell = self.first[origin[element]] + i * self.side[origin[element]] + j
         order = np.argsort(cell, kind="stable")
