@@ -11,6 +11,7 @@ from ombrage.pipeline.raster.camera import pixel_rays
 from ombrage.pipeline.raster.geometry import build_soup
 from ombrage.pipeline.raster.render import covering_triangles
 from ombrage.pipeline.raytrace.bvh import all_hits, build, closest_hits, may_meet
+from ombrage.pipeline.raytrace.dense import DENSE
 from ombrage.pipeline.raytrace.lightview import light_view, shadow_hits
 from ombrage.pipeline.recipe import look_at
 from ombrage.pipeline.scene import Camera, Mesh, Object
@@ -18,8 +19,8 @@ from ombrage.pipeline.scene import Camera, Mesh, Object
 from scene_helpers import make_scene, translate
 
 
-def brute_force(corners, origin, direction):
-    """(n, T) distances of every ray to every triangle, inf where it misses."""
+def brute_force(corners, origin, direction, barycentrics=False):
+    """(n, T) distances of every ray to every triangle, inf where it misses (and u, v (n, T))."""
     v0, e1, e2 = corners[:, 0], corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
     p = np.cross(direction[:, None], e2[None])
     det = (e1[None] * p).sum(-1)
@@ -31,7 +32,8 @@ def brute_force(corners, origin, direction):
         v = (direction[:, None] * q).sum(-1) * inv
         t = (e2[None] * q).sum(-1) * inv
         hit = (np.abs(det) > 1e-12) & (u >= 0) & (v >= 0) & (u + v <= 1)
-    return np.where(hit, t, np.inf)
+    t = np.where(hit, t, np.inf)
+    return (t, u, v) if barycentrics else t
 
 
 def scattered(rng, n=1500, size=0.15):
@@ -84,24 +86,60 @@ def test_any_and_all_hits_equal_brute_force():
     assert sorted(zip(ray.tolist(), hit_tri.tolist(), strict=True)) == sorted(zip(*np.nonzero(inside), strict=True))
 
 
-def test_rays_leaving_their_surface_skip_it_and_still_find_blockers():
-    """Shadow rays from just above a floor: the floor's leaf is left out (they move away from its
-    plane), a blocker above is still found, one below the floor never is."""
+@pytest.mark.parametrize("far", [0, 100])
+def test_rays_leaving_their_surface_skip_it_and_still_find_blockers(far):
+    """Shadow rays from just above a floor: the floor is never hit (with the hierarchy: its leaf is
+    left out, they move away from its plane), a blocker above is still found, one below the floor
+    never is. far = 100 tiny triangles out of the rays' way: more than DENSE, the hierarchy traced."""
     floor = np.array([[[-5, -5, 0], [5, -5, 0], [5, 5, 0]], [[-5, -5, 0], [5, 5, 0], [-5, 5, 0]]], float)
     above = np.array([[[-1, -1, 2], [1, -1, 2], [0, 1, 2]]], float)
     below = above - [0, 0, 4]
     rng = np.random.default_rng(3)
+    away = rng.uniform(-1, 1, (far, 3, 3)) * 0.01 + [0, 0, -50]
     origin = np.c_[rng.uniform(-3, 3, (4000, 2)), np.full(4000, 1e-6)]
     light = np.array([0.0, 0.0, 5.0])
     direction = light - origin
     length = np.linalg.norm(direction, axis=1)
     direction /= length[:, None]
-    corners = np.concatenate([floor, above, below])
-    _, tri, _, _ = closest_hits(build(corners), origin, direction, np.zeros(len(origin)), length, any_hit=True)
+    corners = np.concatenate([floor, above, below, away])
+    bvh = build(corners)
+    assert (bvh.planes is None) == (len(corners) > DENSE)
+    _, tri, _, _ = closest_hits(bvh, origin, direction, np.zeros(len(origin)), length, any_hit=True)
     expected = brute_force(corners, origin, direction)
     blocked = ((expected > 0) & (expected < length[:, None])).any(1)
     assert np.array_equal(tri >= 0, blocked) and 100 < blocked.sum() < 3900
     assert set(tri[tri >= 0].tolist()) == {2}
+
+
+def test_few_triangles_meet_every_ray_as_brute_force_finds():
+    """Up to DENSE triangles the hierarchy is not traversed (`dense`): rays from the inside walls of
+    a closed cube with a tilted blocker in it, and scattered rays with ranges, meet the nearest
+    triangle brute force finds, at its distance and barycentrics."""
+    cube = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1]])
+    cube = np.concatenate([cube, [[2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]])
+    vertices = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
+    blocker = np.array([[[-0.5, -0.4, -0.2], [0.6, -0.3, 0.3], [0.1, 0.5, -0.1]]])
+    corners = np.concatenate([vertices[cube], blocker])
+    rng = np.random.default_rng(4)
+    wall = rng.integers(0, 12, 3000)
+    on_wall = corners[wall].mean(1) * 0.999  # just inside: the walls face any way, the rays leave them
+    origin = np.concatenate([on_wall, rng.uniform(-0.9, 0.9, (1000, 3))])
+    direction = rng.normal(size=(4000, 3))
+    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+    t_min = np.r_[np.zeros(3000), rng.uniform(0, 0.3, 1000)]
+    t_max = np.r_[np.full(3000, np.inf), rng.uniform(0.5, 3, 1000)]
+    bvh = build(corners)
+    assert bvh.planes is not None
+    t, tri, u, v = closest_hits(bvh, origin, direction, t_min, t_max)
+    expected, eu, ev = brute_force(corners, origin, direction, barycentrics=True)
+    expected[(expected <= t_min[:, None]) | (expected >= t_max[:, None])] = np.inf
+    hit, nearest = np.isfinite(expected.min(1)), expected.argmin(1)
+    assert hit[:3000].all() and 100 < hit[3000:].sum() < 990
+    assert np.array_equal(tri >= 0, hit) and np.array_equal(tri[hit], nearest[hit])
+    rows = np.flatnonzero(hit)
+    np.testing.assert_allclose(t[hit], expected[rows, nearest[hit]], rtol=1e-12)
+    np.testing.assert_allclose(u[hit], eu[rows, nearest[hit]], atol=1e-12)
+    np.testing.assert_allclose(v[hit], ev[rows, nearest[hit]], atol=1e-12)
 
 
 def test_camera_rays_meet_only_triangles_the_conservative_coverage_lists():

@@ -18,11 +18,13 @@ BATCH_RAYS = 1 << 18  # rays traced per call of the tracer (bounds the temporari
 
 
 def triangle_points(corners: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """Uniform points (n, 3) of triangles (n, 3, 3) from points of the unit square (n, 2)."""
-    a, b = u[:, 0], u[:, 1]
+    """Uniform points (..., 3) of triangles (..., 3, 3) from points of the unit square (..., 2), the
+    leading axes broadcast against each other."""
+    a, b = u[..., 0], u[..., 1]
     flip = a + b > 1
-    a, b = np.where(flip, 1 - a, a), np.where(flip, 1 - b, b)
-    return corners[:, 0] + a[:, None] * (corners[:, 1] - corners[:, 0]) + b[:, None] * (corners[:, 2] - corners[:, 0])
+    a, b = np.where(flip, 1 - a, a)[..., None], np.where(flip, 1 - b, b)[..., None]
+    v0 = corners[..., 0, :]
+    return v0 + a * (corners[..., 1, :] - v0) + b * (corners[..., 2, :] - v0)
 
 
 @dataclass
@@ -67,7 +69,7 @@ class RayShooter:
         for first in range(0, self.samples, step):
             count = min(step, self.samples - first)
             u = self.rng.random((count, 2, n)).transpose(0, 2, 1).reshape(-1, 2)
-            target = triangle_points(np.broadcast_to(corners, (len(u), 3, 3)), u)
+            target = triangle_points(corners, u)
             start = np.tile(origins, (count, 1))
             ray = target - start
             distance = np.linalg.norm(ray, axis=1)

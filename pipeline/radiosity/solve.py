@@ -58,9 +58,10 @@ class Solution:
         return float((e.area[:, None] * (1 - e.reflectance) * self.irradiance).mean(1).sum())
 
 
-def _power(radiosity, area):
-    """Power of radiosities (..., P, 3) on areas (P,): the mean over the channels times the area."""
-    return radiosity.mean(-1) * area
+def _power(radiosity, area, channels=-1):
+    """Power of radiosities (..., P, 3), their channels along axis `channels`, on areas (P,): the
+    mean over the channels times the area."""
+    return radiosity.sum(channels) / 3 * area  # not .mean(): at every shot, its overhead is most of it
 
 
 def _shooter(settings, elements, offset, size):
@@ -114,7 +115,7 @@ class _Shot:
     elements: np.ndarray  # (k,) the elements it reaches
     gain: np.ndarray  # (k,) their ΔH_e: F(p → e) · A_p / A_e
     own_patches: np.ndarray | None  # (m,) the patches they lie in; None where each element is its patch
-    reflected: np.ndarray  # (m, 3) those patches' ΔB: the area-weighted mean of ρ_e ΔH_e
+    reflected: np.ndarray  # (3, m) those patches' ΔB by channel: the area-weighted mean of ρ_e ΔH_e
     escaped: float  # the share of the power that reaches no element's front: 1 − Σ_e F(p → e)
 
     @property
@@ -134,43 +135,45 @@ def _shot(shooter, elements, p, power):
     patches, reflected = elements.per_patch_of(at, elements.reflectance[at] * gain[:, None])
     escaped = max(0.0, 1.0 - float(np.sum(F, dtype=np.float64)))
     own = None if np.array_equal(patches, at) else patches.astype(np.int32)  # stochastic: patches are elements
-    return _Shot(at.astype(np.int32), gain.astype(np.float32), own, reflected.astype(np.float32), escaped)
+    by_channel = np.ascontiguousarray(reflected.T, np.float32)
+    return _Shot(at.astype(np.int32), gain.astype(np.float32), own, by_channel, escaped)
 
 
 class _Unshot:
-    """Unshot radiosity per generation and patch (G, P, 3); with unlimited bounces one generation
-    that every shot feeds back into, else generations 0 … b + 1, the last never shot. `power` is
-    each patch's shootable unshot power (P,), kept up to date."""
+    """Unshot radiosity per generation, channel and patch (G, 3, P); with unlimited bounces one
+    generation that every shot feeds back into, else generations 0 … b + 1, the last never shot.
+    `power` is each patch's shootable unshot power (P,), kept up to date where shots land."""
 
     def __init__(self, elements, bounces, emission, reflected):
         self.limited = bounces is not None
         generations = bounces + 2 if self.limited else 1
         self.area = elements.patches.area
-        self.values = np.zeros((generations, len(self.area), 3))
-        self.values[0] += elements.per_patch(emission)
-        self.values[min(1, generations - 1)] += elements.per_patch(reflected)
+        self.values = np.zeros((generations, 3, len(self.area)))
+        self.values[0] += elements.per_patch(emission).T
+        self.values[min(1, generations - 1)] += elements.per_patch(reflected).T
         self.shootable = generations - 1 if self.limited else 1
-        self.power = _power(self.values[: self.shootable], self.area).sum(0)
+        self.power = _power(self.values[: self.shootable], self.area, channels=1).sum(0)
 
     def take(self, p):
         """The patch's shootable unshot radiosity per generation (g, 3), now shot."""
-        delta = self.values[: self.shootable, p].copy()
-        self.values[: self.shootable, p] = 0.0
+        delta = self.values[: self.shootable, :, p].copy()
+        self.values[: self.shootable, :, p] = 0.0
         self.power[p] = 0.0
         return delta
 
     def receive(self, patches, weights, delta):
-        """Patches (k,) whose elements reflect `weights` (k, 3) of each generation's delta (g, 3)."""
-        if self.limited:
-            self.values[1 : self.shootable + 1, patches] += weights[None] * delta[:, None]
-            shootable = self.values[: self.shootable, patches].sum(0)
-        else:
-            shootable = self.values[0, patches] + weights * delta[0]
-            self.values[0, patches] = shootable
-        self.power[patches] = _power(shootable, self.area[patches])
+        """Patches (k,) whose elements reflect `weights` (3, k) of each generation's delta (g, 3): a
+        generation's reflection lands in the next one (unlimited bounces: back in the one)."""
+        patches = patches.astype(np.intp)  # once: NumPy would convert int32 at every indexing
+        into = self.values[1:] if self.limited else self.values
+        for g, shot in enumerate(delta):
+            for c in range(3):  # one channel at a time: 1-D gathers and scatters, NumPy's fastest
+                into[g, c][patches] += shot[c] * weights[c]
+        again = delta[:-1].sum(0) if self.limited else delta[0]  # what lands in shootable generations
+        self.power[patches] += _power(again[:, None] * weights, self.area[patches], channels=0)
 
     def beyond(self):
-        return float(_power(self.values[self.shootable :], self.area).sum()) if self.limited else 0.0
+        return float(_power(self.values[self.shootable :], self.area, channels=1).sum()) if self.limited else 0.0
 
 
 def solve(
@@ -193,6 +196,7 @@ def solve(
     solution = Solution(elements, None, H_light, H_patch, emitted=emitted)
     shooter = _shooter(settings, elements, offset, size) if emitted > 0 else None
     shots, kept = {}, 0
+    shot_radiosity = np.zeros((len(elements.patches.area), 3))  # what each kept row has shot, in all
     power = unshot.power
     while emitted > 0 and solution.shots < settings.max_iterations:
         residual = float(power.sum() / emitted)
@@ -209,9 +213,14 @@ def solve(
                 shots[p], kept = shot, kept + shot.nbytes
         solution.escaped += power[p] * shot.escaped
         delta = unshot.take(p)
-        H_patch[shot.elements] += shot.gain[:, None] * delta.sum(0)
+        if p in shots:  # H is linear in what p shoots: its kept row is applied once, at the end
+            shot_radiosity[p] += delta.sum(0)
+        else:
+            H_patch[shot.elements] += shot.gain[:, None] * delta.sum(0)
         unshot.receive(shot.patches, shot.reflected, delta)
         solution.shots += 1
+    for p, shot in shots.items():
+        H_patch[shot.elements] += shot.gain[:, None] * shot_radiosity[p]
     solution.radiosity = elements.emission + rho * (H_light + H_patch)
     solution.residuals.append(float(power.sum() / emitted) if emitted > 0 else 0.0)
     solution.unshot, solution.beyond = float(power.sum()), unshot.beyond()

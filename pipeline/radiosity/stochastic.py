@@ -89,11 +89,11 @@ class StochasticShooter:
         k = len(patches)
         # each patch's directions by tiles of their strata: rays that travel together side by side
         local = cosine_directions(stratified(count, self.rng, k)).reshape(k, count, 3)[:, tile_order(count)]
-        direction = np.einsum("kij,kcj->kci", frame(normals), local).reshape(-1, 3)
+        direction = (local @ frame(normals).transpose(0, 2, 1)).reshape(-1, 3)
         points = stratified(count, self.rng, k).reshape(k, count, 2)
         shuffle = self.rng.permuted(np.broadcast_to(np.arange(count), (k, count)), axis=1)  # whole points
-        where = np.take_along_axis(points, shuffle[..., None], 1).reshape(-1, 2)
-        origin = triangle_points(np.repeat(corners, count, 0), where) + self.offset * np.repeat(normals, count, 0)
+        where = np.take_along_axis(points, shuffle[..., None], 1)
+        origin = (triangle_points(corners[:, None], where) + self.offset * normals[:, None]).reshape(-1, 3)
         _, triangle, u, v = closest_hits(self.bvh, origin, direction, 0.0, np.inf, grouped=True)
         front = triangle >= 0
         hit = np.full(len(triangle), -1)

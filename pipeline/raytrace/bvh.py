@@ -21,12 +21,15 @@ of directions and nearby origins and directions (Morton codes), and cut into pac
    ray stops at its first hit.
 Boxes and slab tests are float32; boxes are widened by 1e-5 of the scene's reach, far more than the
 rounding of any of these tests, so no box a ray passes through is ever left out: the hits are the
-exact nearest Möller–Trumbore hits, whatever the hierarchy and the packets."""
+exact nearest Möller–Trumbore hits, whatever the hierarchy and the packets.
+Scenes of at most DENSE triangles are not traversed: every ray meets every triangle (`dense`)."""
 
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
+
+from .dense import DENSE, Planes, dense_hits, triangle_planes
 
 LEAF = 4
 WIDTH = 8  # three binary levels per node
@@ -55,6 +58,7 @@ class BVH:
     leaf_planes: np.ndarray  # (L, 4, LEAF) each triangle's plane n·x = c: (n, c), n = e1 × e2
     leaf_margin: np.ndarray  # (L, 2, LEAF) how far clear of a plane a packet must be, in n·x and in n·d
     corners: np.ndarray  # (9, T) first corner v0 and edges e1, e2 of every triangle, by component
+    planes: Planes | None = None  # for at most DENSE triangles: closest hits without the hierarchy
 
 
 def ranges(start: np.ndarray, count: np.ndarray) -> np.ndarray:
@@ -225,6 +229,7 @@ def build(corners: ArrayLike) -> BVH:
         planes[:, leaf_tris].transpose(1, 0, 2),
         margins[:, leaf_tris].transpose(1, 0, 2),
         components,
+        triangle_planes(v0, e1, e2) if T <= DENSE else None,
     )
 
 
@@ -649,6 +654,9 @@ def closest_hits(
     t_min = np.broadcast_to(np.asarray(t_min, float), n)
     best = (np.array(np.broadcast_to(t_max, n), float), np.full(n, -1), np.zeros(n), np.zeros(n))
     if not n or not len(bvh.leaf_tris):
+        return best
+    if bvh.planes is not None:
+        dense_hits(bvh.planes, origin, direction, t_min, best, EPSILON)
         return best
     o32, i32, order, octant = _prepare(origin, direction, grouped)
     for s in range(0, n, CHUNK):
