@@ -7,6 +7,7 @@ import time
 import traceback
 
 from ..errors import INPUT_ERRORS, one_line
+from ..platform import keep_freed_memory
 from ..recipe import load_recipe
 from .jobs import Job
 
@@ -52,6 +53,7 @@ def render_job(job: Job) -> dict:
     """{"image": (H, W, 4) float32 or None, "error": one line or None, "kind": "input" | "engine",
     "build_seconds", "seconds", "worker"} for `job`; never raises, so one failure stops nothing."""
     _quiet(job.log_dir, job.stem)
+    keep_freed_memory()  # as `ombrage render` does: a worker renders frame after frame
     result = {**failed(None, None), "worker": f"{os.uname().nodename}:{os.getpid()}"}
     try:
         result["image"], result["build_seconds"], result["seconds"] = _image(job)
