@@ -39,6 +39,7 @@ bench: $(VENV)/.installed
 	$(PY) benchmarks/uv.py
 	$(PY) benchmarks/texture.py
 	$(PY) benchmarks/raytrace.py
+	$(PY) benchmarks/dense.py
 	$(PY) benchmarks/radiosity.py
 	$(PY) benchmarks/ui.py
 	$(PY) benchmarks/gallery.py

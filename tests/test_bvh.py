@@ -10,6 +10,7 @@ from ombrage.pipeline.meshes.primitives import plane, uv_sphere
 from ombrage.pipeline.raster.camera import pixel_rays
 from ombrage.pipeline.raster.geometry import build_soup
 from ombrage.pipeline.raster.render import covering_triangles
+from ombrage.pipeline.raytrace import dense
 from ombrage.pipeline.raytrace.bvh import all_hits, build, closest_hits, may_meet
 from ombrage.pipeline.raytrace.dense import DENSE
 from ombrage.pipeline.raytrace.lightview import light_view, shadow_hits
@@ -103,7 +104,7 @@ def test_rays_leaving_their_surface_skip_it_and_still_find_blockers(far):
     direction /= length[:, None]
     corners = np.concatenate([floor, above, below, away])
     bvh = build(corners)
-    assert (bvh.planes is None) == (len(corners) > DENSE)
+    assert (bvh.dense is None) == (len(corners) > DENSE)
     _, tri, _, _ = closest_hits(bvh, origin, direction, np.zeros(len(origin)), length, any_hit=True)
     expected = brute_force(corners, origin, direction)
     blocked = ((expected > 0) & (expected < length[:, None])).any(1)
@@ -111,10 +112,14 @@ def test_rays_leaving_their_surface_skip_it_and_still_find_blockers(far):
     assert set(tri[tri >= 0].tolist()) == {2}
 
 
-def test_few_triangles_meet_every_ray_as_brute_force_finds():
+@pytest.mark.parametrize("tests", [None, 100])
+def test_few_triangles_meet_every_ray_as_brute_force_finds(tests, monkeypatch):
     """Up to DENSE triangles the hierarchy is not traversed (`dense`): rays from the inside walls of
     a closed cube with a tilted blocker in it, and scattered rays with ranges, meet the nearest
-    triangle brute force finds, at its distance and barycentrics."""
+    triangle brute force finds, at its distance and barycentrics; in one block of rays, and in
+    blocks of 7 (`tests` = 100 ray-triangle tests at a time)."""
+    if tests is not None:
+        monkeypatch.setattr(dense, "TESTS", tests)
     cube = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1]])
     cube = np.concatenate([cube, [[2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]])
     vertices = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
@@ -129,7 +134,7 @@ def test_few_triangles_meet_every_ray_as_brute_force_finds():
     t_min = np.r_[np.zeros(3000), rng.uniform(0, 0.3, 1000)]
     t_max = np.r_[np.full(3000, np.inf), rng.uniform(0.5, 3, 1000)]
     bvh = build(corners)
-    assert bvh.planes is not None
+    assert bvh.dense is not None
     t, tri, u, v = closest_hits(bvh, origin, direction, t_min, t_max)
     expected, eu, ev = brute_force(corners, origin, direction, barycentrics=True)
     expected[(expected <= t_min[:, None]) | (expected >= t_max[:, None])] = np.inf

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from ombrage.pipeline.meshes.primitives import cube
+from ombrage.pipeline.radiosity import solve as radiosity_solve
 from ombrage.pipeline.radiosity.elements import RadiosityError, scene_elements
 from ombrage.pipeline.radiosity.hemicube import HemicubeShooter, delta_form_factors
 from ombrage.pipeline.radiosity.locate import ElementLocator
@@ -193,10 +194,18 @@ def test_closed_furnace_radiosity_is_emission_over_one_minus_reflectance():
         np.testing.assert_allclose(B, 2.5, rtol=per_element)
 
 
-@pytest.mark.parametrize("bounces", [0, 1, 3])
-def test_furnace_with_limited_bounces_is_the_partial_sum(bounces):
+@pytest.mark.parametrize("kept", [None, 0, 4096])
+@pytest.mark.parametrize("bounces", [None, 0, 1, 3])
+def test_furnace_with_limited_bounces_is_the_partial_sum(bounces, kept, monkeypatch):
     """Light reflected at most bounces + 1 times: B = E (1 + ρ + … + ρ^(bounces + 1)); what would be
-    reflected once more is set aside: ρ^(bounces + 1) E on every square unit of the six faces."""
+    reflected once more is set aside: ρ^(bounces + 1) E on every square unit of the six faces. With
+    every row kept, none (`kept` = 0 bytes: each shot's irradiance added at once) and some."""
+    if kept is not None:
+        monkeypatch.setattr(radiosity_solve, "MAX_ROW_BYTES", kept)
+    if bounces is None:
+        scene = furnace(0.5, 1.0, form_factors="rays")
+        np.testing.assert_allclose(solve(scene, scene.radiosity).radiosity, 2.0, rtol=1e-4)
+        return
     scene = furnace(0.5, 1.0, bounces=bounces, form_factors="rays")
     solution = solve(scene, scene.radiosity)
     np.testing.assert_allclose(solution.radiosity, sum(0.5**k for k in range(bounces + 2)), rtol=1e-4)

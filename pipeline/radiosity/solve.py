@@ -59,8 +59,8 @@ class Solution:
 
 
 def _power(radiosity, area, channels=-1):
-    """Power of radiosities (..., P, 3), their channels along axis `channels`, on areas (P,): the
-    mean over the channels times the area."""
+    """Power of radiosities, their 3 channels along axis `channels` and their P patches along the
+    last axis once those are summed, on areas (P,): the mean over the channels times the area."""
     return radiosity.sum(channels) / 3 * area  # not .mean(): at every shot, its overhead is most of it
 
 
@@ -165,10 +165,12 @@ class _Unshot:
         """Patches (k,) whose elements reflect `weights` (3, k) of each generation's delta (g, 3): a
         generation's reflection lands in the next one (unlimited bounces: back in the one)."""
         patches = patches.astype(np.intp)  # once: NumPy would convert int32 at every indexing
-        into = self.values[1:] if self.limited else self.values
-        for g, shot in enumerate(delta):
-            for c in range(3):  # one channel at a time: 1-D gathers and scatters, NumPy's fastest
-                into[g, c][patches] += shot[c] * weights[c]
+        weights = weights.astype(np.float64)  # NumPy 1 would keep a float64 scalar × float32 in float32
+        for c in range(3):  # by channel: 1-D gathers and scatters (2-D across generations), NumPy's fastest
+            if self.limited:
+                self.values[1:, c][:, patches] += delta[:, c, None] * weights[c]
+            else:
+                self.values[0, c][patches] += delta[0, c] * weights[c]
         again = delta[:-1].sum(0) if self.limited else delta[0]  # what lands in shootable generations
         self.power[patches] += _power(again[:, None] * weights, self.area[patches], channels=0)
 

@@ -22,7 +22,8 @@ of directions and nearby origins and directions (Morton codes), and cut into pac
 Boxes and slab tests are float32; boxes are widened by 1e-5 of the scene's reach, far more than the
 rounding of any of these tests, so no box a ray passes through is ever left out: the hits are the
 exact nearest Möller–Trumbore hits, whatever the hierarchy and the packets.
-Scenes of at most DENSE triangles are not traversed: every ray meets every triangle (`dense`)."""
+Scenes of at most DENSE triangles are not traversed: every ray meets every triangle (`dense`), the
+same Möller–Trumbore hits."""
 
 from dataclasses import dataclass
 
@@ -58,7 +59,7 @@ class BVH:
     leaf_planes: np.ndarray  # (L, 4, LEAF) each triangle's plane n·x = c: (n, c), n = e1 × e2
     leaf_margin: np.ndarray  # (L, 2, LEAF) how far clear of a plane a packet must be, in n·x and in n·d
     corners: np.ndarray  # (9, T) first corner v0 and edges e1, e2 of every triangle, by component
-    planes: Planes | None = None  # for at most DENSE triangles: closest hits without the hierarchy
+    dense: Planes | None = None  # for at most DENSE triangles: closest hits without the hierarchy
 
 
 def ranges(start: np.ndarray, count: np.ndarray) -> np.ndarray:
@@ -647,16 +648,17 @@ def closest_hits(
     grouped: bool = False,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(distance, triangle, u, v) of each ray's nearest hit in (t_min, t_max), triangle −1 if none;
-    with `any_hit`, a ray stops at the first hit found (shadow rays). `grouped`: rays that travel
-    together are next to each other already (the samples of one point), no need to sort them."""
+    with `any_hit`, a ray stops at the first hit found (shadow rays; the dense path finds the nearest
+    anyway). `grouped`: rays that travel together are next to each other already (the samples of
+    one point), no need to sort them."""
     n = len(origin)
     origin, direction = np.asarray(origin, float), np.asarray(direction, float)
     t_min = np.broadcast_to(np.asarray(t_min, float), n)
     best = (np.array(np.broadcast_to(t_max, n), float), np.full(n, -1), np.zeros(n), np.zeros(n))
     if not n or not len(bvh.leaf_tris):
         return best
-    if bvh.planes is not None:
-        dense_hits(bvh.planes, origin, direction, t_min, best, EPSILON)
+    if bvh.dense is not None:
+        dense_hits(bvh.dense, lambda tri, o, d: intersect_triangles(bvh, tri, o, d), origin, direction, t_min, best)
         return best
     o32, i32, order, octant = _prepare(origin, direction, grouped)
     for s in range(0, n, CHUNK):

@@ -1,22 +1,31 @@
 """Rays against a few triangles, every ray against every triangle: the tracer's path for scenes of
 at most DENSE triangles (`bvh.closest_hits`). In a box of large walls every ray that leaves a wall
 starts inside several leaf boxes, and the packets' tests and rounds cost more than testing all the
-triangles. Measured (131k rays, the Cornell box's walls cut into T triangles): rays leaving the
-walls 0.124 against the hierarchy's 0.34 s at T = 32, 0.20 against 0.37 s at 62; rays from inside
-the box 0.107 against 0.083 s at 32, 0.19 against 0.10 s at 62. Hence DENSE = 32.
+triangles. `benchmarks/dense.py` (the Cornell box's walls cut into T triangles, 262k rays, one run,
+2026-12-15 12:51): the hierarchy's time over this path's 2.63× for rays leaving the walls and
+1.55× for rays from inside the room at T = 32, 1.67× and 1.43× at 62, 0.92× and 0.78× at 118.
+Hence DENSE = 64.
 
 Each triangle is its plane n·x = c (n = e1 × e2) and two affine maps of a point of that plane to
 its barycentrics, u(x) = U·x + u₀ and v(x) = V·x + v₀ (x = v0 + u e1 + v e2), so that all the dot
 products are matrix products: for a ray o + t d, t = (c − n·o) / n·d, u = U·o + t U·d + u₀, and
-the same for v. The hits are Möller–Trumbore's (the same test |n·d| > EPSILON, u, v ≥ 0,
-u + v ≤ 1), to rounding."""
+the same for v. These find the candidates, with a margin of SLACK on the barycentrics and the
+distance range (far beyond their rounding, which grows with the distance from the world's origin),
+and Möller–Trumbore (`exact`, the hierarchy's own test) decides among them: the hits are the
+exact nearest Möller–Trumbore hits, as the hierarchy's, and a ray through an edge two triangles
+share meets one of them as it would there. A ray grazing a plane (n·d near 0, both computations
+ill-conditioned) is the one case the margin may not cover."""
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-DENSE = 32  # triangles at most for the dense path (measured above)
+DENSE = 64  # triangles at most for the dense path (measured above)
 TESTS = 1 << 16  # ray-triangle tests made together (temporaries in cache)
+SLACK = 1e-6  # the candidates' margin: on barycentrics, and on the range's ends relative to 1 + |end|
+
+Exact = Callable[[np.ndarray, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 
 @dataclass
@@ -43,27 +52,47 @@ def triangle_planes(v0: np.ndarray, e1: np.ndarray, e2: np.ndarray) -> Planes:
 
 
 def dense_hits(
-    planes: Planes, origin: np.ndarray, direction: np.ndarray, t_min: np.ndarray, best: tuple, epsilon: float
+    planes: Planes,
+    exact: Exact,
+    origin: np.ndarray,
+    direction: np.ndarray,
+    t_min: np.ndarray,
+    best: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
 ) -> None:
-    """Each ray's nearest hit in (t_min, best distance) written into best = (distance, triangle, u, v)."""
-    T = planes.count
-    step = max(1, TESTS // T)
+    """Each ray's nearest hit in (t_min, best distance) written into best = (distance, triangle, u, v);
+    `exact(triangles, origins, directions)` is Möller–Trumbore's (distance, u, v), inf on a miss."""
+    step = max(1, TESTS // planes.count)
     for s in range(0, len(origin), step):
-        _block(planes, T, slice(s, s + step), origin, direction, t_min, best, epsilon)
+        _block(planes, exact, slice(s, min(s + step, len(origin))), origin, direction, t_min, best)
 
 
-def _block(planes, T, rays, origin, direction, t_min, best, epsilon):
-    at = planes.offsets + origin[rays] @ planes.maps  # (k, 3T): n·o − c, u(o), v(o)
-    along = direction[rays] @ planes.maps  # n·d, U·d, V·d
-    facing = np.abs(along[:, :T]) > epsilon
-    t = -at[:, :T] / np.where(facing, along[:, :T], 1.0)
-    u = at[:, T : 2 * T] + t * along[:, T : 2 * T]
-    v = at[:, 2 * T :] + t * along[:, 2 * T :]
-    best_t, best_tri, best_u, best_v = (b[rays] for b in best)  # views: written in place
-    hit = facing & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > t_min[rays, None]) & (t < best_t[:, None])
-    t = np.where(hit, t, np.inf)
-    nearest = np.argmin(t, axis=1)
-    row = np.arange(len(t))
-    found = np.isfinite(t[row, nearest])
-    r, k = np.flatnonzero(found), nearest[found]
-    best_t[r], best_tri[r], best_u[r], best_v[r] = t[r, k], k, u[r, k], v[r, k]
+def _candidates(planes, origin, direction, t_min, t_max):
+    """(ray, triangle) pairs (by ray) whose planes' hit lies in the triangle and the range, to SLACK."""
+    T = planes.count
+    at = planes.offsets + origin @ planes.maps  # (k, 3T): n·o − c, u(o), v(o)
+    along = direction @ planes.maps  # n·d, U·d, V·d
+    with np.errstate(divide="ignore", invalid="ignore"):  # parallel: inf or NaN, never a candidate
+        t = -at[:, :T] / along[:, :T]
+        u = at[:, T : 2 * T] + t * along[:, T : 2 * T]
+        v = at[:, 2 * T :] + t * along[:, 2 * T :]
+        inside = (u >= -SLACK) & (v >= -SLACK) & (u + v <= 1 + SLACK)
+    lo, hi = t_min - SLACK * (1 + t_min), t_max + SLACK * (1 + t_max)
+    return np.nonzero(inside & (t > lo[:, None]) & (t < hi[:, None]))
+
+
+def _block(planes, exact, rays, origin, direction, t_min, best):
+    """The rays of the slice `rays`: their candidates decided by Möller–Trumbore, the nearest kept."""
+    ray, tri = _candidates(planes, origin[rays], direction[rays], t_min[rays], best[0][rays])
+    if not len(ray):
+        return
+    r = rays.start + ray
+    t, u, v = exact(tri, origin[r], direction[r])
+    t[(t <= t_min[r]) | (t >= best[0][r])] = np.inf
+    new_ray = np.r_[True, r[1:] != r[:-1]]  # the pairs come by ray
+    nearest = np.minimum.reduceat(t, np.flatnonzero(new_ray))[np.cumsum(new_ray) - 1]
+    won = np.flatnonzero((t == nearest) & np.isfinite(t))
+    first = np.ones(len(won), bool)
+    first[1:] = r[won][1:] != r[won][:-1]  # a tie: the first triangle
+    won = won[first]
+    for b, value in zip(best, (t, tri, u, v), strict=True):
+        b[r[won]] = value[won]
