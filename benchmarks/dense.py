@@ -18,6 +18,7 @@ from datetime import datetime
 from pathlib import Path
 
 import numpy as np
+from timing import positive
 
 ROOT = Path(__file__).resolve().parents[1]
 SIZES = (100.0, 4.0, 3.0)  # element sizes cutting the walls into 32, 62 and 118 triangles
@@ -57,7 +58,7 @@ def main():
     from ombrage.pipeline.raytrace.dense import triangle_planes
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--runs", type=int, default=5)
+    p.add_argument("--runs", type=positive, default=5)
     args = p.parse_args()
     rng = np.random.default_rng(0)
     rows = []

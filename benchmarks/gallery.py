@@ -13,12 +13,12 @@ import tempfile
 import time
 from pathlib import Path
 
-from timing import OMBRAGE, header
+from timing import OMBRAGE, header, positive
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__)
-    p.add_argument("--jobs", type=int, default=1)
+    p.add_argument("--jobs", type=positive, default=1)
     args = p.parse_args()
     print(header("The course gallery"))
     with tempfile.TemporaryDirectory() as out:

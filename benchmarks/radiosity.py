@@ -18,6 +18,8 @@ import time
 from datetime import date
 from pathlib import Path
 
+from timing import positive
+
 ROOT = Path(__file__).resolve().parents[1]
 CORNELL = ROOT / "scenes" / "cornell-box.toml"
 # radiosity settings over the recipe's; "bake": the texels of the back wall at 512 × 512
@@ -107,7 +109,7 @@ def _run(name):
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--case", help=argparse.SUPPRESS)
-    p.add_argument("--runs", type=int, default=3)
+    p.add_argument("--runs", type=positive, default=3)
     p.add_argument("--no-large", action="store_true", help="skip the cases of thousands of patches (minutes a run)")
     p.add_argument("--cases", help="only the cases whose names contain one of these comma-separated words")
     args = p.parse_args()

@@ -12,12 +12,12 @@ import sys
 import tempfile
 
 from scene import raster_cases
-from timing import alternated, frames, header, ratio
+from timing import alternated, frames, header, positive, ratio
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__)
-    p.add_argument("--runs", type=int, default=3)
+    p.add_argument("--runs", type=positive, default=3)
     p.add_argument("--no-blender", action="store_true", help="the NumPy engine only")
     args = p.parse_args()
     engines = ["numpy"] if args.no_blender else ["numpy", "cycles", "eevee"]

@@ -16,12 +16,12 @@ import tempfile
 import tomllib
 
 from scene import raytrace_cases
-from timing import alternated, frames, header, ratio
+from timing import alternated, frames, header, positive, ratio
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__)
-    p.add_argument("--runs", type=int, default=3)
+    p.add_argument("--runs", type=positive, default=3)
     p.add_argument("--no-blender", action="store_true", help="the NumPy engine only")
     args = p.parse_args()
     print(header("Ray tracing (course §10)"))

@@ -1,6 +1,7 @@
 """What every benchmark shares: whole `ombrage render` processes timed engine after engine in one
 run (median of the runs), in-process first and warm frames, and the header naming the run."""
 
+import argparse
 import json
 import os
 import platform
@@ -14,6 +15,13 @@ from statistics import median
 
 HERE = Path(__file__).resolve().parent
 OMBRAGE = Path(sys.executable).with_name("ombrage")
+
+
+def positive(text: str) -> int:
+    """argparse's type for --runs and --jobs: a whole number from 1 (argparse exits 2 on anything else)."""
+    if text.isdigit() and int(text) > 0:
+        return int(text)
+    raise argparse.ArgumentTypeError(f"expected a whole number from 1, got {text!r}")
 
 
 def whole_process(recipe, engine):
