@@ -1,24 +1,27 @@
 """Benchmark: the tracer's two paths on few triangles (`raytrace/dense.py` against the hierarchy of
 `raytrace/bvh.py`), the measurement that sets DENSE. The Cornell box's walls (scenes/cornell-box.toml)
 cut into T triangles; 262,144 rays of two kinds: leaving the walls (cosine-distributed from points on
-them, as the radiosity solver casts them) and from inside the room (uniform directions). In-process
-`closest_hits` only (a component, not an engine: no process to start), the two paths alternated
---runs times in this one run, medians. Prints a Markdown table.
+them, as the radiosity solver casts them) and from inside the room (uniform directions): closed
+scenes, where every ray meets a wall (DENSE is set for such rooms; in open scenes most rays meet
+nothing, which the hierarchy finds sooner). In-process `closest_hits` only (a component, not an
+engine: no process to start), one BLAS thread as the command line runs, the two paths alternated
+--runs times in this one run (each run the other one first), medians. Prints a Markdown table.
 
     .venv/bin/python benchmarks/dense.py [--runs 5]
 """
 
 import argparse
 import dataclasses
-import platform
 import statistics
-import sys
 import time
-from datetime import datetime
 from pathlib import Path
 
-import numpy as np
-from timing import positive
+from ombrage.pipeline.platform import one_blas_thread
+
+one_blas_thread()  # before NumPy loads
+
+import numpy as np  # noqa: E402
+from timing import header, positive  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SIZES = (100.0, 4.0, 3.0)  # element sizes cutting the walls into 32, 62 and 118 triangles
@@ -70,17 +73,14 @@ def main():
         dense = dataclasses.replace(tree, dense=triangle_planes(v0, corners[:, 1] - v0, corners[:, 2] - v0))
         for kind, (origin, direction) in rays(elements, rng).items():
             seconds = {"dense": [], "hierarchy": []}
-            for _ in range(args.runs):
-                for name, b in (("dense", dense), ("hierarchy", tree)):
+            for run in range(args.runs):
+                for name, b in (("dense", dense), ("hierarchy", tree))[:: 1 if run % 2 else -1]:
                     start = time.perf_counter()
                     bvh.closest_hits(b, origin, direction, 0.0, np.inf)
                     seconds[name].append(time.perf_counter() - start)
             d, h = (statistics.median(seconds[k]) for k in ("dense", "hierarchy"))
             rows.append((len(corners), kind, d, h))
-    print(
-        f"Dense path, {datetime.now():%Y-%m-%d %H:%M}, {platform.machine()}, Python {sys.version.split()[0]}, "
-        f"{RAYS:,} rays, medians of {args.runs} alternated\n"
-    )
+    print(header(f"The tracer's dense path, {RAYS:,} rays, medians of {args.runs} alternated") + "\n")
     print("| triangles | rays | dense s | hierarchy s | hierarchy / dense |")
     print("|---:|---|---:|---:|---:|")
     for count, kind, d, h in rows:

@@ -19,7 +19,7 @@ OMBRAGE = Path(sys.executable).with_name("ombrage")
 
 def positive(text: str) -> int:
     """argparse's type for --runs and --jobs: a whole number from 1 (argparse exits 2 on anything else)."""
-    if text.isdigit() and int(text) > 0:
+    if text.isascii() and text.isdigit() and int(text) > 0:
         return int(text)
     raise argparse.ArgumentTypeError(f"expected a whole number from 1, got {text!r}")
 

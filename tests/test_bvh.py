@@ -3,6 +3,8 @@ Möller–Trumbore written here, on scattered triangles (no shared edges, so no 
 and coherent as well as scattered rays; the conservative coverage the camera rays start from; the
 cones of soft shadows it leaves untraced; the light views shadow rays to point lights use."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -145,6 +147,50 @@ def test_few_triangles_meet_every_ray_as_brute_force_finds(tests, monkeypatch):
     np.testing.assert_allclose(t[hit], expected[rows, nearest[hit]], rtol=1e-12)
     np.testing.assert_allclose(u[hit], eu[rows, nearest[hit]], atol=1e-12)
     np.testing.assert_allclose(v[hit], ev[rows, nearest[hit]], atol=1e-12)
+
+
+def _cube_corners(offset=0.0):
+    """The 12 triangles of the cube [−1, 1]³ + offset, walls facing any way."""
+    cube = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1]])
+    cube = np.concatenate([cube, [[2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]])
+    vertices = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
+    return vertices[cube] + offset
+
+
+def test_few_triangles_through_shared_edges_grazing_and_open_ranges():
+    """The dense path where its planes are least precise: rays aimed at the cube's shared edges
+    1,000 units from the origin meet what the hierarchy meets (the same Möller–Trumbore test, so
+    the same distances to the bit; a tie may go to either triangle); rays within 1e-12 to 1e-7 of
+    parallel to a wall, and rays whose range is open below (t_min = −inf or −5, which only the
+    dense path takes), meet what brute force finds."""
+    rng = np.random.default_rng(5)
+    corners = _cube_corners(1000.0)
+    bvh = build(corners)
+    assert bvh.dense is not None
+    edges = corners[:, [0, 1, 2]] + corners[:, [1, 2, 0]]
+    target = edges[rng.integers(0, 12, 3000), rng.integers(0, 3, 3000)] / 2  # the edges' midpoints
+    origin = 1000.0 + rng.uniform(-0.9, 0.9, (3000, 3))
+    direction = (target - origin) / np.linalg.norm(target - origin, axis=1, keepdims=True)
+    t, tri, _, _ = closest_hits(bvh, origin, direction, 0.0, np.inf)
+    ht, htri, _, _ = closest_hits(dataclasses.replace(bvh, dense=None), origin, direction, 0.0, np.inf)
+    np.testing.assert_array_equal(tri >= 0, htri >= 0)
+    np.testing.assert_array_equal(t, ht)
+    assert (tri >= 0).mean() > 0.9
+
+    slope = 10.0 ** rng.uniform(-12, -7, 1000)  # grazing the floor z = 999 from just above it
+    graze_origin = np.c_[rng.uniform(999.2, 999.5, (1000, 2)), 999 + slope * 1.2]
+    graze = np.c_[np.ones(1000), np.zeros(1000), -slope] / np.sqrt(1 + slope**2)[:, None]
+    inside = 1000.0 + rng.uniform(-0.9, 0.9, (2000, 3))
+    scattered = rng.normal(size=(2000, 3))
+    origin = np.concatenate([graze_origin, inside])
+    direction = np.concatenate([graze, scattered / np.linalg.norm(scattered, axis=1, keepdims=True)])
+    t_min = np.r_[np.zeros(1000), np.full(1000, -np.inf), np.full(1000, -5.0)]
+    t, tri, _, _ = closest_hits(bvh, origin, direction, t_min, np.inf)
+    expected = brute_force(corners, origin, direction)
+    expected[expected <= t_min[:, None]] = np.inf
+    np.testing.assert_array_equal(tri, expected.argmin(1))  # every one of them meets a wall
+    np.testing.assert_allclose(t, expected.min(1), rtol=1e-12)
+    assert (t[1000:] < 0).mean() > 0.9  # open below: the nearest wall is behind
 
 
 def test_camera_rays_meet_only_triangles_the_conservative_coverage_lists():

@@ -194,18 +194,23 @@ def test_closed_furnace_radiosity_is_emission_over_one_minus_reflectance():
         np.testing.assert_allclose(B, 2.5, rtol=per_element)
 
 
+@pytest.mark.parametrize("kept", [0, 4096])
+def test_furnace_with_rows_not_kept_is_emission_over_one_minus_reflectance(kept, monkeypatch):
+    """Rows of form factors not kept (`kept` bytes for them: none, some) are computed again at
+    each shot of their patch and their irradiance added at once: B = E / (1 − ρ) still."""
+    monkeypatch.setattr(radiosity_solve, "MAX_ROW_BYTES", kept)
+    scene = furnace(0.5, 1.0, form_factors="rays")
+    np.testing.assert_allclose(solve(scene, scene.radiosity).radiosity, 2.0, rtol=1e-4)
+
+
 @pytest.mark.parametrize("kept", [None, 0, 4096])
-@pytest.mark.parametrize("bounces", [None, 0, 1, 3])
+@pytest.mark.parametrize("bounces", [0, 1, 3])
 def test_furnace_with_limited_bounces_is_the_partial_sum(bounces, kept, monkeypatch):
     """Light reflected at most bounces + 1 times: B = E (1 + ρ + … + ρ^(bounces + 1)); what would be
     reflected once more is set aside: ρ^(bounces + 1) E on every square unit of the six faces. With
     every row kept, none (`kept` = 0 bytes: each shot's irradiance added at once) and some."""
     if kept is not None:
         monkeypatch.setattr(radiosity_solve, "MAX_ROW_BYTES", kept)
-    if bounces is None:
-        scene = furnace(0.5, 1.0, form_factors="rays")
-        np.testing.assert_allclose(solve(scene, scene.radiosity).radiosity, 2.0, rtol=1e-4)
-        return
     scene = furnace(0.5, 1.0, bounces=bounces, form_factors="rays")
     solution = solve(scene, scene.radiosity)
     np.testing.assert_allclose(solution.radiosity, sum(0.5**k for k in range(bounces + 2)), rtol=1e-4)

@@ -22,10 +22,12 @@ of directions and nearby origins and directions (Morton codes), and cut into pac
 Boxes and slab tests are float32; boxes are widened by 1e-5 of the scene's reach, far more than the
 rounding of any of these tests, so no box a ray passes through is ever left out: the hits are the
 exact nearest Möller–Trumbore hits, whatever the hierarchy and the packets.
-Scenes of at most DENSE triangles are not traversed: every ray meets every triangle (`dense`), the
-same Möller–Trumbore hits."""
+In scenes of at most DENSE triangles `closest_hits` does not traverse: every ray meets every
+triangle (`dense`), the same Möller–Trumbore hits (on an exact tie, the lower triangle index);
+`all_hits` and `may_meet` still walk the hierarchy."""
 
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -658,7 +660,7 @@ def closest_hits(
     if not n or not len(bvh.leaf_tris):
         return best
     if bvh.dense is not None:
-        dense_hits(bvh.dense, lambda tri, o, d: intersect_triangles(bvh, tri, o, d), origin, direction, t_min, best)
+        dense_hits(bvh.dense, partial(intersect_triangles, bvh), origin, direction, t_min, best)
         return best
     o32, i32, order, octant = _prepare(origin, direction, grouped)
     for s in range(0, n, CHUNK):

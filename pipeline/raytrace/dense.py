@@ -2,19 +2,19 @@
 at most DENSE triangles (`bvh.closest_hits`). In a box of large walls every ray that leaves a wall
 starts inside several leaf boxes, and the packets' tests and rounds cost more than testing all the
 triangles. `benchmarks/dense.py` (the Cornell box's walls cut into T triangles, 262k rays, one run,
-2026-12-15 12:51): the hierarchy's time over this path's 2.63× for rays leaving the walls and
-1.55× for rays from inside the room at T = 32, 1.67× and 1.43× at 62, 0.92× and 0.78× at 118.
+2026-12-15 13:31): the hierarchy's time over this path's 2.29× for rays leaving the walls and
+1.56× for rays from inside the room at T = 32, 1.32× and 1.27× at 62, 0.83× and 0.71× at 118.
 Hence DENSE = 64.
 
 Each triangle is its plane n·x = c (n = e1 × e2) and two affine maps of a point of that plane to
 its barycentrics, u(x) = U·x + u₀ and v(x) = V·x + v₀ (x = v0 + u e1 + v e2), so that all the dot
 products are matrix products: for a ray o + t d, t = (c − n·o) / n·d, u = U·o + t U·d + u₀, and
-the same for v. These find the candidates, with a margin of SLACK on the barycentrics and the
-distance range (far beyond their rounding, which grows with the distance from the world's origin),
-and Möller–Trumbore (`exact`, the hierarchy's own test) decides among them: the hits are the
-exact nearest Möller–Trumbore hits, as the hierarchy's, and a ray through an edge two triangles
-share meets one of them as it would there. A ray grazing a plane (n·d near 0, both computations
-ill-conditioned) is the one case the margin may not cover."""
+the same for v. These find the candidates, with a margin of SLACK on the barycentrics and on the
+distance range (far beyond their rounding), and so does every ray within SLACK of parallel to a
+triangle's plane (where t and the barycentrics lose their precision); Möller–Trumbore (`exact`,
+the hierarchy's own test) decides among them. The hits are the exact nearest Möller–Trumbore
+hits, as the hierarchy's: the same distances; on an exact tie (a ray through an edge two
+triangles share) the lower triangle index, where the hierarchy takes the one it reached first."""
 
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -35,6 +35,7 @@ class Planes:
 
     maps: np.ndarray  # (3, 3T)
     offsets: np.ndarray  # (3T,)
+    normal_length: np.ndarray  # (T,) |n|
 
     @property
     def count(self) -> int:
@@ -48,7 +49,7 @@ def triangle_planes(v0: np.ndarray, e1: np.ndarray, e2: np.ndarray) -> Planes:
     U, V = np.cross(e2, n) / square, np.cross(n, e1) / square
     maps = np.concatenate([n, U, V])
     offsets = -np.einsum("ij,ij->i", maps, np.tile(v0, (3, 1)))
-    return Planes(np.ascontiguousarray(maps.T), offsets)
+    return Planes(np.ascontiguousarray(maps.T), offsets, np.sqrt(square[:, 0]))
 
 
 def dense_hits(
@@ -67,7 +68,8 @@ def dense_hits(
 
 
 def _candidates(planes, origin, direction, t_min, t_max):
-    """(ray, triangle) pairs (by ray) whose planes' hit lies in the triangle and the range, to SLACK."""
+    """(ray, triangle) pairs (by ray) whose planes' hit lies in the triangle and the range, to
+    SLACK, or that run within SLACK of parallel to the plane."""
     T = planes.count
     at = planes.offsets + origin @ planes.maps  # (k, 3T): n·o − c, u(o), v(o)
     along = direction @ planes.maps  # n·d, U·d, V·d
@@ -76,8 +78,9 @@ def _candidates(planes, origin, direction, t_min, t_max):
         u = at[:, T : 2 * T] + t * along[:, T : 2 * T]
         v = at[:, 2 * T :] + t * along[:, 2 * T :]
         inside = (u >= -SLACK) & (v >= -SLACK) & (u + v <= 1 + SLACK)
-    lo, hi = t_min - SLACK * (1 + t_min), t_max + SLACK * (1 + t_max)
-    return np.nonzero(inside & (t > lo[:, None]) & (t < hi[:, None]))
+    lo, hi = t_min - SLACK * (1 + np.abs(t_min)), t_max + SLACK * (1 + np.abs(t_max))
+    grazing = np.abs(along[:, :T]) <= SLACK * np.linalg.norm(direction, axis=1)[:, None] * planes.normal_length
+    return np.nonzero((inside & (t > lo[:, None]) & (t < hi[:, None])) | grazing)
 
 
 def _block(planes, exact, rays, origin, direction, t_min, best):
@@ -87,7 +90,7 @@ def _block(planes, exact, rays, origin, direction, t_min, best):
         return
     r = rays.start + ray
     t, u, v = exact(tri, origin[r], direction[r])
-    t[(t <= t_min[r]) | (t >= best[0][r])] = np.inf
+    t[~((t > t_min[r]) & (t < best[0][r]))] = np.inf
     new_ray = np.r_[True, r[1:] != r[:-1]]  # the pairs come by ray
     nearest = np.minimum.reduceat(t, np.flatnonzero(new_ray))[np.cumsum(new_ray) - 1]
     won = np.flatnonzero((t == nearest) & np.isfinite(t))
