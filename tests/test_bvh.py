@@ -114,6 +114,14 @@ def test_rays_leaving_their_surface_skip_it_and_still_find_blockers(far):
     assert set(tri[tri >= 0].tolist()) == {2}
 
 
+def _cube_corners(offset=0.0):
+    """The 12 triangles of the cube [−1, 1]³ + offset, walls facing any way."""
+    cube = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1]])
+    cube = np.concatenate([cube, [[2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]])
+    vertices = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
+    return vertices[cube] + offset
+
+
 @pytest.mark.parametrize("tests", [None, 100])
 def test_few_triangles_meet_every_ray_as_brute_force_finds(tests, monkeypatch):
     """Up to DENSE triangles the hierarchy is not traversed (`dense`): rays from the inside walls of
@@ -122,11 +130,8 @@ def test_few_triangles_meet_every_ray_as_brute_force_finds(tests, monkeypatch):
     blocks of 7 (`tests` = 100 ray-triangle tests at a time)."""
     if tests is not None:
         monkeypatch.setattr(dense, "TESTS", tests)
-    cube = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1]])
-    cube = np.concatenate([cube, [[2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]])
-    vertices = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
     blocker = np.array([[[-0.5, -0.4, -0.2], [0.6, -0.3, 0.3], [0.1, 0.5, -0.1]]])
-    corners = np.concatenate([vertices[cube], blocker])
+    corners = np.concatenate([_cube_corners(), blocker])
     rng = np.random.default_rng(4)
     wall = rng.integers(0, 12, 3000)
     on_wall = corners[wall].mean(1) * 0.999  # just inside: the walls face any way, the rays leave them
@@ -147,14 +152,6 @@ def test_few_triangles_meet_every_ray_as_brute_force_finds(tests, monkeypatch):
     np.testing.assert_allclose(t[hit], expected[rows, nearest[hit]], rtol=1e-12)
     np.testing.assert_allclose(u[hit], eu[rows, nearest[hit]], atol=1e-12)
     np.testing.assert_allclose(v[hit], ev[rows, nearest[hit]], atol=1e-12)
-
-
-def _cube_corners(offset=0.0):
-    """The 12 triangles of the cube [−1, 1]³ + offset, walls facing any way."""
-    cube = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1]])
-    cube = np.concatenate([cube, [[2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]])
-    vertices = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
-    return vertices[cube] + offset
 
 
 def test_few_triangles_through_shared_edges_grazing_and_open_ranges():
