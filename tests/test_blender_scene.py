@@ -360,3 +360,58 @@ def test_an_animated_light_renders_right_without_the_extension(tmp_path):
         assert_equal(
             f"animated light, frame {frame}, no extension", images, pairs=(("numpy", "cycles"), ("numpy", "eevee"))
         )
+
+
+def test_eevee_renders_without_the_lighting_nothing_takes(monkeypatch):
+    """Ombrage's materials are Emission shaders and its halos emitting volumes: in a scene of them
+    EEVEE's shadow maps and world probe light nothing, so `render_image` drops
+    them, and the image is EEVEE's with them, to the bit (halo, see-through surfaces, lights)."""
+    from ombrage.pipeline.blender import render as blender_render
+
+    from pipeline_helpers import COURSE
+
+    model = load_recipe(COURSE / "11-halo.toml", size=(96, 64))
+    bscene = blender_scene(model)
+    without = engine_image(bscene, "eevee")
+    assert (bscene.eevee.use_shadows, bscene.world.probe_resolution) == (False, "128")
+    monkeypatch.setattr(blender_render, "scene_takes_light", lambda _: True)
+    bscene = blender_scene(model)
+    full = engine_image(bscene, "eevee")
+    assert (bscene.eevee.use_shadows, bscene.world.probe_resolution) == (True, "1024")
+    assert np.array_equal(without, full)
+    assert without[..., 3].min() == 1.0 and np.ptp(without[..., :3]) > 0.5  # the halo and spheres, lit
+
+
+def test_blenders_lighting_stays_for_what_takes_it():
+    """A Principled surface, an object without a material (Blender's default surface), a scattering
+    world and Ombrage's ray-traced variant (Glossy and Refraction BSDFs) take Blender's light; the
+    artist's Principled node left unlinked beside an Ombrage node does not."""
+    from ombrage.pipeline.blender import sync
+    from ombrage.pipeline.blender.lighting import scene_takes_light
+
+    from pipeline_helpers import COURSE
+
+    bscene = blender_scene(load_recipe(COURSE / "10-transparency.toml", size=(32, 24)))
+    sync.sync(bscene)
+    assert not scene_takes_light(bscene)
+    principled = bpy.data.materials.new("Principled")
+    if bpy.app.version < (5, 0, 0):  # always on from 5.0
+        principled.use_nodes = True
+    bpy.ops.mesh.primitive_cube_add()
+    cube = bpy.context.object
+    assert scene_takes_light(bscene)  # no material: Blender's default surface
+    cube.data.materials.append(principled)
+    assert scene_takes_light(bscene)
+    converted, _ = materials.convert(principled, scene=bscene)  # its Principled node stays, unlinked
+    assert any(n.bl_idname == "ShaderNodeBsdfPrincipled" for n in converted.node_tree.nodes)
+    cube.data.materials[0] = converted
+    assert not scene_takes_light(bscene)
+    world = bscene.world.node_tree
+    scatter = world.nodes.new("ShaderNodeVolumeScatter")
+    output = next(n for n in world.nodes if n.bl_idname == "ShaderNodeOutputWorld")
+    world.links.new(scatter.outputs[0], output.inputs["Volume"])
+    assert scene_takes_light(bscene)
+    world.nodes.remove(scatter)
+    bscene.ombrage.method = "raytrace"
+    sync.sync(bscene)
+    assert scene_takes_light(bscene)

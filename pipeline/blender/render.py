@@ -11,6 +11,7 @@ import numpy as np
 
 from ..imageio import read_image
 from . import drivers, numpy_engine, properties, sync
+from .lighting import scene_takes_light, skip_unused_lighting
 
 # EEVEE's froxel grid for halos: one slice per this many samples, at most this many froxels.
 HALO_SAMPLES, MAX_FROXELS = 256, 2**25
@@ -84,6 +85,8 @@ def render_image(bscene, engine, path=None):
     numpy_engine.register()
     configure(bscene, engine)
     sync.sync(bscene)
+    if engine == "eevee" and not scene_takes_light(bscene):  # after the sync: materials in their variants
+        skip_unused_lighting(bscene)
     r = bscene.render
     settings = r.image_settings
     settings.file_format, settings.color_depth, settings.color_mode = "OPEN_EXR", "32", "RGBA"

@@ -19,7 +19,7 @@ from ..texture import Sampler, footprint
 from ..texture.sample import LEVEL_COLORS, level_weight
 from ..texture.wrap import taps
 from .corners import CORNER_POSITION, attribute, blend, corner_uv, on_affine, screen_weights
-from .nodeops import NodeOps, Socket, get_or_create, is_socket
+from .nodeops import GROUP_NODE, NodeOps, Socket, get_or_create, is_socket
 
 IMAGE_PREFIX = "Ombrage · "  # the images Ombrage makes (a recipe's textures, MIP levels)
 
@@ -100,14 +100,17 @@ def mip_texture_group(node_groups, images, sampler, show_levels=False, channel="
     def build(tree, node_groups):
         o = NodeOps(tree, node_groups, None)
         given = o.node("NodeGroupInput", column=0).outputs
-        split = o.node("ShaderNodeSeparateXYZ", [(0, given["UV"])]).outputs
         lam = given["Level"]
         minified = o.greater(lam, 0.0)
 
         def read(k, linear):
+            """Level k's lookup, a texture group of its own: Blender's cost of each node added or set
+            grows with the tree it is in, and a level's lookup is some fifty nodes."""
             if show_levels:
                 return tuple(float(c) for c in LEVEL_COLORS[min(k, len(LEVEL_COLORS) - 1)])
-            return lookup(o, images[k], split[0], split[1], linear, sampler, channel)
+            level = dataclasses.replace(sampler, mag_filter="linear" if linear else "nearest")
+            group = texture_group(node_groups, images[k], level, channel)
+            return o.node(GROUP_NODE[tree.bl_idname], [(0, given["UV"])], node_tree=group).outputs[0]
 
         color = o.scale(read(0, sampler.mag_filter == "linear"), o.sub(1.0, minified))
         linear = sampler.min_filter.startswith("linear")
