@@ -222,3 +222,25 @@ def test_the_baked_cornell_box_is_the_combined_one_read_from_its_light_maps(tmp_
     data = draw_residual(radiosity, tmp_path / "residual.png")
     assert data["first"] > 0.3 and data["last"] <= radiosity.radiosity.threshold < data["first"]
     assert (tmp_path / "residual.png").stat().st_size > 10_000
+
+
+def test_a_radiosity_render_in_the_batch_reports_its_solve_for_the_plot(tmp_path, monkeypatch):
+    """A batch worker's NumPy render of a radiosity scene returns the residuals of its solve (the
+    solver's own, run here apart, to 6 digits), and figure 31's plot draws them without solving
+    again in the client."""
+    from ombrage.pipeline.batch.jobs import Job
+    from ombrage.pipeline.batch.work import render_job
+    from ombrage.pipeline.figures import plots
+    from ombrage.pipeline.radiosity import display
+    from ombrage.pipeline.radiosity.solve import solve
+
+    recipe = COURSE / "31-cornell-radiosity.toml"
+    scene = load_recipe(recipe, size=(8, 8))
+    expected = solve(scene, scene.radiosity).residuals
+    result = render_job(Job(str(recipe), "numpy", "31", size=(8, 8)))
+    assert result["error"] is None and len(result["residuals"]) == len(expected) > 10
+    assert np.allclose(result["residuals"], expected, rtol=1e-5, atol=0)
+    assert render_job(Job(str(COURSE / "02-diffuse.toml"), "numpy", "02", size=(8, 8)))["residuals"] is None
+    monkeypatch.setattr(display, "solution_of", None)  # any solve in the plot would fail
+    data = plots.draw_residual(scene, tmp_path / "plot.png", result["residuals"])
+    assert data["shots"] == len(expected) - 1 and data["first"] == pytest.approx(expected[0], rel=1e-5)

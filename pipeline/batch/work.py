@@ -26,37 +26,57 @@ def _quiet(log_dir, name):
     print(f"--- {name}", flush=True)
 
 
+def _residuals(model):
+    """The residual before each shot of the radiosity solve a NumPy render of `model` just made
+    (solved once per scene content: no second solve), to 6 digits; None for other methods."""
+    if model.render.method != "radiosity":
+        return None
+    from ..radiosity.display import solution_of
+
+    return [float(f"{r:.6g}") for r in solution_of(model).residuals]
+
+
 def _image(job):
-    """(image, build seconds, render seconds) of a job."""
+    """(image, build seconds, render seconds, radiosity residuals or None) of a job."""
     t0 = time.perf_counter()
     model = load_recipe(job.recipe, size=job.size, overrides=job.overrides)
     if job.engine == "numpy":
         from ..raster import render
 
         t1 = time.perf_counter()
-        return render(model), t1 - t0, time.perf_counter() - t1
+        image = render(model)
+        return image, t1 - t0, time.perf_counter() - t1, _residuals(model)
     with _BLENDER:
         from ..blender.render import render_image
         from ..blender.session import built_scene
 
         bscene = built_scene(model)
         t1 = time.perf_counter()
-        return render_image(bscene, job.engine), t1 - t0, time.perf_counter() - t1
+        return render_image(bscene, job.engine), t1 - t0, time.perf_counter() - t1, None
 
 
 def failed(error: str | None, kind: str | None) -> dict:
     """The result of a job that produced no image."""
-    return {"image": None, "error": error, "kind": kind, "build_seconds": 0.0, "seconds": 0.0, "worker": None}
+    return {
+        "image": None,
+        "error": error,
+        "kind": kind,
+        "build_seconds": 0.0,
+        "seconds": 0.0,
+        "worker": None,
+        "residuals": None,
+    }
 
 
 def render_job(job: Job) -> dict:
     """{"image": (H, W, 4) float32 or None, "error": one line or None, "kind": "input" | "engine",
-    "build_seconds", "seconds", "worker"} for `job`; never raises, so one failure stops nothing."""
+    "build_seconds", "seconds", "worker", "residuals": a radiosity solve's or None} for `job`;
+    never raises, so one failure stops nothing."""
     _quiet(job.log_dir, job.stem)
     keep_freed_memory()  # as `ombrage render` does: a worker renders frame after frame
     result = {**failed(None, None), "worker": f"{os.uname().nodename}:{os.getpid()}"}
     try:
-        result["image"], result["build_seconds"], result["seconds"] = _image(job)
+        result["image"], result["build_seconds"], result["seconds"], result["residuals"] = _image(job)
     except INPUT_ERRORS as e:
         result.update(error=one_line(e), kind="input")
     except Exception as e:  # an engine failing: reported with the job, the batch goes on

@@ -2,8 +2,11 @@
 measure every pair of engines and write DIR/metrics.json and DIR/report.html."""
 
 import json
+import multiprocessing
+import os
 import time
 from collections.abc import Iterable, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from itertools import combinations
 from pathlib import Path
 
@@ -64,7 +67,16 @@ def _status(entry):
     return "pass" if all(m["passed"] for m in entry["pairs"].values()) else "fail"
 
 
-def _entries(names, engines, records, images):
+def _all_pairs(entries, datas, images, n_jobs):
+    """`_pairs` of every entry, in `n_jobs` processes (FLIP holds the GIL: threads would take turns)."""
+    if (n_jobs or os.cpu_count() or 1) == 1 or len(entries) < 2:
+        return [_pairs(entry, data, images) for entry, data in zip(entries, datas, strict=True)]
+    context = multiprocessing.get_context("spawn")  # the parent's Dask threads make fork unsafe
+    with ProcessPoolExecutor(n_jobs or os.cpu_count(), mp_context=context) as pool:
+        return list(pool.map(_pairs, entries, datas, [images] * len(entries)))
+
+
+def _entries(names, engines, records, images, n_jobs=None):
     by_name = {}
     for job, record in records.items():
         by_name.setdefault(job.name, {})[job.engine] = {**record, "png": f"images/{job.stem}.png"}
@@ -80,10 +92,12 @@ def _entries(names, engines, records, images):
             "not_compared": [e for e in engines if e not in expected],
             "engines": {e: by_name[name][e] for e in expected if e in by_name[name]},
         }
-        entry["pairs"] = _pairs(entry, data, images)
+        entries.append(entry)
+    datas = [names[entry["scene"]][1] for entry in entries]
+    for entry, data, pairs in zip(entries, datas, _all_pairs(entries, datas, images, n_jobs), strict=True):
+        entry["pairs"] = pairs
         entry["status"] = _status(entry)
         entry["figure"] = figure_entry(entry, data, images)
-        entries.append(entry)
     return entries
 
 
@@ -122,7 +136,7 @@ def compare(
     ]
     started = time.time()
     records, interrupted = run(jobs, out / "images", n_jobs, scheduler, desc="compare")
-    entries = _entries(names, engines, records, out / "images")
+    entries = _entries(names, engines, records, out / "images", n_jobs)
     failures = sum(e["status"] != "pass" for e in entries)
     summary = (
         f"{len(entries)} scenes × {', '.join(engines)} · {failures} not passing · "

@@ -14,7 +14,8 @@ def figure_entry(entry: dict, data: dict, images: Path) -> dict | None:
     if figure is None:
         return None
     out = {"section": figure.section, "title": figure.title, "caption": figure.caption, "plot": None}
-    exrs = {e: images / f"{entry['scene']}.{e}.exr" for e, r in entry["engines"].items() if not r["error"]}
+    records = {e: r for e, r in entry["engines"].items() if not r["error"]}
+    exrs = {e: images / f"{entry['scene']}.{e}.exr" for e in records}
     if figure.plot and (exrs or figure.plot != "scanline"):
         from .plots import draw_plot  # matplotlib, only for the figures that plot
 
@@ -22,6 +23,6 @@ def figure_entry(entry: dict, data: dict, images: Path) -> dict | None:
         out["plot"] = {
             "kind": figure.plot,
             "png": rel,
-            "data": draw_plot(figure, entry["recipe"], exrs, images.parent / rel),
+            "data": draw_plot(figure, entry["recipe"], exrs, records, images.parent / rel),
         }
     return out

@@ -109,11 +109,13 @@ def draw_tessellation(scene: Scene, out: Path) -> dict:
     return {k: [round(v, 6) for v in values] for k, values in errors.items()}
 
 
-def draw_residual(scene: Scene, out: Path) -> dict:
-    """The radiosity solver's residual (unshot power over the power put in) against the shots, log scale."""
-    from ..radiosity.display import solution_of
+def draw_residual(scene: Scene, out: Path, residuals: list | None = None) -> dict:
+    """The radiosity solver's residual (unshot power over the power put in) against the shots, log
+    scale: `residuals` as the render's solve reported them, or solved here."""
+    if residuals is None:
+        from ..radiosity.display import solution_of
 
-    residuals = solution_of(scene).residuals
+        residuals = solution_of(scene).residuals
     figure, (ax,) = _canvas(4.6, 2.8)
     ax.semilogy(np.arange(len(residuals)), residuals, color="#f0c040", linewidth=1.2)
     ax.axhline(scene.radiosity.threshold, color="#999999", linestyle="--", linewidth=1, label="threshold")
@@ -124,18 +126,21 @@ def draw_residual(scene: Scene, out: Path) -> dict:
     return {"shots": len(residuals) - 1, "first": round(residuals[0], 6), "last": round(residuals[-1], 8)}
 
 
-# Each plot from (figure, recipe path, {engine: EXR path}, output path): what it reads, it reads.
+# Each plot from (figure, recipe path, {engine: EXR path}, {engine: render record}, output path):
+# what it reads, it reads.
 DRAWERS = {
-    "scanline": lambda figure, recipe, exrs, out: draw_scanline(
+    "scanline": lambda figure, recipe, exrs, records, out: draw_scanline(
         {engine: read_image(path) for engine, path in exrs.items()}, figure.row, out
     ),
-    "uv_distortion": lambda figure, recipe, exrs, out: draw_uv_distortion(load_recipe(recipe), out),
-    "tessellation": lambda figure, recipe, exrs, out: draw_tessellation(load_recipe(recipe), out),
-    "residual": lambda figure, recipe, exrs, out: draw_residual(load_recipe(recipe), out),
+    "uv_distortion": lambda figure, recipe, exrs, records, out: draw_uv_distortion(load_recipe(recipe), out),
+    "tessellation": lambda figure, recipe, exrs, records, out: draw_tessellation(load_recipe(recipe), out),
+    "residual": lambda figure, recipe, exrs, records, out: draw_residual(
+        load_recipe(recipe), out, records.get("numpy", {}).get("residuals")
+    ),
 }
 
 
-def draw_plot(figure: RecipeFigure, recipe: str, exrs: dict, out: Path) -> dict:
+def draw_plot(figure: RecipeFigure, recipe: str, exrs: dict, records: dict, out: Path) -> dict:
     """The plot `figure` asks for, of the recipe at `recipe` whose renders are `exrs` ({engine: EXR
-    path}), drawn to `out`; returns the plotted numbers."""
-    return DRAWERS[figure.plot](figure, recipe, exrs, out)
+    path}) and `records` ({engine: the batch's record}), drawn to `out`; returns the plotted numbers."""
+    return DRAWERS[figure.plot](figure, recipe, exrs, records, out)
