@@ -1,49 +1,68 @@
-"""Benchmark: the course gallery (`ombrage gallery`, what `make demo` runs) as a whole process,
-and each engine's total render seconds over its figures, from the gallery's own metrics.json.
+"""Benchmark: the course gallery as whole `ombrage gallery` processes, from an empty output folder:
+with every core (what `make demo` runs) and with one worker (one Blender at a time), alternated
+`--runs` times in one run; medians, every run, and each engine's render seconds over its figures
+(from the gallery's own metrics.json, the median over the runs).
 
-    .venv/bin/python benchmarks/gallery.py [--jobs N]
-
---jobs defaults to 1: one Blender at a time (`make demo` lets the gallery use every core)."""
+    .venv/bin/python benchmarks/gallery.py [--runs N]"""
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+from statistics import median
 
 from timing import OMBRAGE, header, positive
 
 
-def main():
-    p = argparse.ArgumentParser(description=__doc__)
-    p.add_argument("--jobs", type=positive, default=1)
-    args = p.parse_args()
-    print(header("The course gallery"))
+def gallery(jobs):
+    """(wall seconds, {engine: [(render seconds, scene)]}) of one `ombrage gallery --jobs JOBS` into
+    an empty folder; its summary line printed."""
     with tempfile.TemporaryDirectory() as out:
         start = time.perf_counter()
         run = subprocess.run(
-            [str(OMBRAGE), "gallery", "--out", out, "--jobs", str(args.jobs)], capture_output=True, text=True
+            [str(OMBRAGE), "gallery", "--out", out, "--jobs", str(jobs)], capture_output=True, text=True
         )
         seconds = time.perf_counter() - start
         if not (Path(out) / "metrics.json").is_file():
-            raise RuntimeError(f"ombrage gallery failed: {run.stderr.strip()[-2000:]}")
+            raise RuntimeError(f"ombrage gallery --jobs {jobs} failed: {run.stderr.strip()[-2000:]}")
         metrics = json.loads((Path(out) / "metrics.json").read_text())
+    print(f"--jobs {jobs}: {seconds:.1f} s, exit status {run.returncode}; {metrics['summary']}", flush=True)
     totals = {}
     for entry in metrics["scenes"]:
         for engine, r in entry["engines"].items():
             if not r["error"]:
                 totals.setdefault(engine, []).append((r["seconds"], entry["scene"]))
-    print(
-        f"\n`ombrage gallery --jobs {args.jobs}`: {seconds:.1f} s as a whole process (exit status "
-        f"{run.returncode}); {metrics['summary']}\n"
-    )
-    print("| engine | renders | total render s | slowest |")
+    return seconds, totals
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument("--runs", type=positive, default=3)
+    args = p.parse_args()
+    print(header("The course gallery"))
+    settings = {"every core (make demo)": os.cpu_count(), "one worker": 1}
+    results = {name: [] for name in settings}
+    for _ in range(args.runs):
+        for name, jobs in settings.items():
+            results[name].append(gallery(jobs))
+    print("\n| `ombrage gallery` | workers | whole process s (median) | every run s |")
     print("|---|---:|---:|---|")
-    for engine, times in totals.items():
-        slowest = max(times)
-        print(f"| {engine} | {len(times)} | {sum(t for t, _ in times):.2f} | {slowest[1]} {slowest[0]:.2f} s |")
+    for name, jobs in settings.items():
+        walls = [wall for wall, _ in results[name]]
+        print(f"| {name} | {jobs} | {median(walls):.1f} | {' / '.join(f'{w:.1f}' for w in walls)} |")
+    for name, jobs in settings.items():
+        print(f"\n{name} ({jobs} workers), each engine's renders, medians over the runs:\n")
+        print("| engine | renders | total render s | slowest render (of any run) |")
+        print("|---|---:|---:|---|")
+        for engine in results[name][0][1]:
+            runs = [totals[engine] for _, totals in results[name]]
+            total = median(sum(t for t, _ in times) for times in runs)
+            slowest = max(max(times) for times in runs)
+            print(f"| {engine} | {len(runs[0])} | {total:.2f} | {slowest[1]} {slowest[0]:.2f} s |")
 
 
 if __name__ == "__main__":
