@@ -102,3 +102,30 @@ def test_a_job_hash_follows_the_files_a_recipe_names_not_its_long_strings(tmp_pa
     before = job_hash(job, "v")
     (tmp_path / "t.png").write_bytes(b"second")
     assert job_hash(job, "v") != before
+
+
+def test_scenes_are_measured_as_their_last_render_comes_in(tmp_path):
+    """A scene's pairs are measured once every engine it expects has rendered, in the report's
+    engine order whatever order the renders came in (by hand: one channel of one pixel off by 0.5);
+    a scene an interrupted batch left without one engine is measured when asked, with what it has,
+    and an engine that failed is left out of the pairs."""
+    from ombrage.pipeline.batch.jobs import Job
+    from ombrage.pipeline.compare.measures import Measures
+    from ombrage.pipeline.imageio import write_exr
+
+    a, b = images()
+    images_dir = tmp_path / "images"
+    for scene in ("one", "two"):
+        write_exr(images_dir / f"{scene}.numpy.exr", a)
+        write_exr(images_dir / f"{scene}.cycles.exr", b)
+    ok, failed = {"error": None}, {"error": "eevee failed: no GPU"}
+    expected = {"one": ["numpy", "cycles", "eevee"], "two": ["numpy", "cycles"]}
+    with Measures(expected, {"one": {}, "two": {}}, images_dir, 2) as measures:
+        for engine, record in (("eevee", failed), ("cycles", ok), ("numpy", ok)):
+            measures.add(Job("one.toml", engine, "one"), record)
+        measures.add(Job("two.toml", "cycles", "two"), ok)  # its NumPy render never came
+        one = measures.of({"scene": "one", "engines": {"numpy": ok, "cycles": ok, "eevee": failed}})
+        two = measures.of({"scene": "two", "engines": {"cycles": ok}})
+    assert list(one) == ["numpy/cycles"] and two == {}
+    assert one["numpy/cycles"]["mae"] == pytest.approx(0.5 / 60) and one["numpy/cycles"]["max_at"] == [2, 1]
+    assert (images_dir / "one.numpy-cycles.diff.png").is_file()

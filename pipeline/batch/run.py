@@ -12,7 +12,7 @@ import json
 import logging
 import os
 import sys
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -95,22 +95,34 @@ def progress_bar(total: int, done: int = 0, desc: str = "render") -> tqdm:
 
 
 def run(
-    jobs: Sequence[Job], out: Path | str, n_jobs: int | None = None, scheduler: str | None = None, desc: str = "render"
+    jobs: Sequence[Job],
+    out: Path | str,
+    n_jobs: int | None = None,
+    scheduler: str | None = None,
+    desc: str = "render",
+    on_record: Callable[[Job, dict], None] | None = None,
 ) -> tuple[dict[Job, dict], bool]:
     """{job: record} for every job (rendered now, or up to date), and whether Ctrl-C stopped the
-    batch (what finished before it is kept and returned)."""
+    batch (what finished before it is kept and returned). `on_record(job, record)` is called for
+    each record as it is known."""
     from dask.distributed import as_completed
 
+    records, digests = {}, {}
+
+    def keep(job, record):
+        records[job] = record
+        if on_record is not None:
+            on_record(job, record)
+
     release = ombrage_version()
-    digests, records = {}, {}
     for job in jobs:
         try:
             digests[job] = job_hash(job, release)
         except RecipeError as e:  # a variant the schema refuses: reported, the others go on
-            records[job] = _store(out, job, None, failed(str(e), "input"))
+            keep(job, _store(out, job, None, failed(str(e), "input")))
             continue
         if (record := _stored(out, job, digests[job])) is not None:
-            records[job] = record
+            keep(job, record)
     todo = [job for job in jobs if job not in records]
     interrupted = False
     with progress_bar(len(jobs), len(records), desc) as bar:
@@ -127,7 +139,7 @@ def run(
                         result = future.result()
                     except Exception as e:  # the task's workers kept dying (KilledWorker)
                         result = failed(f"lost its worker: {e}", "engine")
-                    records[job] = _store(out, job, digests[job], result)
+                    keep(job, _store(out, job, digests[job], result))
                     bar.set_postfix_str(job.stem)
                     bar.update()
             except KeyboardInterrupt:

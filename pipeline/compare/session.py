@@ -2,22 +2,18 @@
 measure every pair of engines and write DIR/metrics.json and DIR/report.html."""
 
 import json
-import multiprocessing
 import os
 import time
 from collections.abc import Iterable, Sequence
-from concurrent.futures import ProcessPoolExecutor
-from itertools import combinations
 from pathlib import Path
 
 from ..batch.jobs import Job, check_engines, ombrage_version
 from ..batch.run import run
 from ..figures.entry import figure_entry
 from ..files import check_writable, write_text
-from ..imageio import read_image, write_uint8
 from ..recipe import RecipeError, load_recipe, read_recipe
 from ..scene import ENGINES
-from .metrics import measure, thresholds
+from .measures import Measures
 from .report import write_report
 
 
@@ -37,21 +33,6 @@ def scene_names(paths: Iterable[Path | str]) -> dict[str, tuple[str, dict]]:
     return names
 
 
-def _pairs(entry, data, images):
-    """{"a/b": metrics} for each pair of engines that both rendered; maps written beside."""
-    done = [e for e, r in entry["engines"].items() if not r["error"]]
-    pairs = {}
-    for a, b in combinations(done, 2):
-        ia, ib = (read_image(images / f"{entry['scene']}.{e}.exr") for e in (a, b))
-        metrics, maps = measure(ia, ib, thresholds(data, f"{a}_{b}"))
-        for kind, pixels in maps.items():
-            rel = f"images/{entry['scene']}.{a}-{b}.{kind}.png"
-            write_uint8(images.parent / rel, pixels)
-            metrics[f"{kind}_png"] = rel
-        pairs[f"{a}/{b}"] = metrics
-    return pairs
-
-
 def scene_engines(recipe: str, data: dict, engines: Sequence[str]) -> list[str]:
     """The engines of `engines` a scene's recipe lets compare it (its [compare] engines)."""
     wanted = data.get("compare", {}).get("engines", ENGINES)
@@ -67,16 +48,7 @@ def _status(entry):
     return "pass" if all(m["passed"] for m in entry["pairs"].values()) else "fail"
 
 
-def _all_pairs(entries, datas, images, n_jobs):
-    """`_pairs` of every entry, in `n_jobs` processes (FLIP holds the GIL: threads would take turns)."""
-    if (n_jobs or os.cpu_count() or 1) == 1 or len(entries) < 2:
-        return [_pairs(entry, data, images) for entry, data in zip(entries, datas, strict=True)]
-    context = multiprocessing.get_context("spawn")  # the parent's Dask threads make fork unsafe
-    with ProcessPoolExecutor(n_jobs or os.cpu_count(), mp_context=context) as pool:
-        return list(pool.map(_pairs, entries, datas, [images] * len(entries)))
-
-
-def _entries(names, engines, records, images, n_jobs=None):
+def _entries(names, engines, records, images, measures):
     by_name = {}
     for job, record in records.items():
         by_name.setdefault(job.name, {})[job.engine] = {**record, "png": f"images/{job.stem}.png"}
@@ -92,12 +64,10 @@ def _entries(names, engines, records, images, n_jobs=None):
             "not_compared": [e for e in engines if e not in expected],
             "engines": {e: by_name[name][e] for e in expected if e in by_name[name]},
         }
-        entries.append(entry)
-    datas = [names[entry["scene"]][1] for entry in entries]
-    for entry, data, pairs in zip(entries, datas, _all_pairs(entries, datas, images, n_jobs), strict=True):
-        entry["pairs"] = pairs
+        entry["pairs"] = measures.of(entry)
         entry["status"] = _status(entry)
         entry["figure"] = figure_entry(entry, data, images)
+        entries.append(entry)
     return entries
 
 
@@ -129,14 +99,13 @@ def compare(
     out = Path(out)
     check_writable(out)
     log_dir = None if scheduler else str(out / "logs")
-    jobs = [
-        Job(recipe, e, name, log_dir=log_dir)
-        for name, (recipe, data) in names.items()
-        for e in scene_engines(recipe, data, engines)
-    ]
+    expected = {name: scene_engines(recipe, data, engines) for name, (recipe, data) in names.items()}
+    jobs = [Job(names[name][0], e, name, log_dir=log_dir) for name, wanted in expected.items() for e in wanted]
     started = time.time()
-    records, interrupted = run(jobs, out / "images", n_jobs, scheduler, desc="compare")
-    entries = _entries(names, engines, records, out / "images", n_jobs)
+    datas = {name: data for name, (_, data) in names.items()}
+    with Measures(expected, datas, out / "images", n_jobs or os.cpu_count() or 1) as measures:
+        records, interrupted = run(jobs, out / "images", n_jobs, scheduler, desc="compare", on_record=measures.add)
+        entries = _entries(names, engines, records, out / "images", measures)
     failures = sum(e["status"] != "pass" for e in entries)
     summary = (
         f"{len(entries)} scenes × {', '.join(engines)} · {failures} not passing · "
