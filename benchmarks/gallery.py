@@ -44,24 +44,28 @@ def main():
     p.add_argument("--runs", type=positive, default=3)
     args = p.parse_args()
     print(header("The course gallery"))
-    settings = {"every core (make demo)": os.cpu_count(), "one worker": 1}
+    settings = {"every core (make demo)": os.cpu_count() or 1, "one worker": 1}
     results = {name: [] for name in settings}
     for _ in range(args.runs):
         for name, jobs in settings.items():
             results[name].append(gallery(jobs))
-    print("\n| `ombrage gallery` | workers | whole process s (median) | every run s |")
-    print("|---|---:|---:|---|")
+    walls = {name: [wall for wall, _ in runs] for name, runs in results.items()}
+    fastest = min(median(w) for w in walls.values())
+    print("\n| `ombrage gallery` | workers | whole process s (median) | every run s | median / fastest median |")
+    print("|---|---:|---:|---|---:|")
     for name, jobs in settings.items():
-        walls = [wall for wall, _ in results[name]]
-        print(f"| {name} | {jobs} | {median(walls):.1f} | {' / '.join(f'{w:.1f}' for w in walls)} |")
+        w = walls[name]
+        print(
+            f"| {name} | {jobs} | {median(w):.1f} | {' / '.join(f'{x:.1f}' for x in w)} | {median(w) / fastest:.2f}× |"
+        )
     for name, jobs in settings.items():
         print(f"\n{name} ({jobs} workers), each engine's renders, medians over the runs:\n")
         print("| engine | renders | total render s | slowest render (of any run) |")
         print("|---|---:|---:|---|")
-        for engine in results[name][0][1]:
-            runs = [totals[engine] for _, totals in results[name]]
+        for engine in {e: None for _, totals in results[name] for e in totals}:
+            runs = [totals.get(engine, []) for _, totals in results[name]]
             total = median(sum(t for t, _ in times) for times in runs)
-            slowest = max(max(times) for times in runs)
+            slowest = max(max(times, default=(0.0, "-")) for times in runs)
             print(f"| {engine} | {len(runs[0])} | {total:.2f} | {slowest[1]} {slowest[0]:.2f} s |")
 
 

@@ -364,26 +364,39 @@ def test_an_animated_light_renders_right_without_the_extension(tmp_path):
 
 def test_eevee_renders_without_the_lighting_nothing_takes(monkeypatch):
     """Ombrage's materials are Emission shaders and its halos emitting volumes: in a scene of them
-    EEVEE's shadow maps and world probe light nothing, so `render_image` drops
-    them, and the image is EEVEE's with them, to the bit (halo, see-through surfaces, lights)."""
-    from ombrage.pipeline.blender import render as blender_render
+    EEVEE's shadow maps and world probe light nothing, so `render_image` drops them while it
+    renders, and the image is EEVEE's with them, to the bit (halo, see-through surfaces, lights);
+    the scene's own settings are back afterwards."""
+    from ombrage.pipeline.blender import lighting
 
     from pipeline_helpers import COURSE
 
     model = load_recipe(COURSE / "11-halo.toml", size=(96, 64))
     bscene = blender_scene(model)
-    without = engine_image(bscene, "eevee")
-    assert (bscene.eevee.use_shadows, bscene.world.probe_resolution) == (False, "128")
-    monkeypatch.setattr(blender_render, "scene_takes_light", lambda _: True)
-    bscene = blender_scene(model)
-    full = engine_image(bscene, "eevee")
-    assert (bscene.eevee.use_shadows, bscene.world.probe_resolution) == (True, "1024")
+    during = []
+
+    @bpy.app.handlers.persistent  # kept across the second scene's factory settings
+    def seen(scene, *_):
+        during.append((scene.eevee.use_shadows, scene.world.probe_resolution))
+
+    bpy.app.handlers.render_pre.append(seen)
+    try:
+        without = engine_image(bscene, "eevee")
+        assert during == [(False, "128")]
+        assert (bscene.eevee.use_shadows, bscene.world.probe_resolution) == (True, "1024")  # put back
+        monkeypatch.setattr(lighting, "scene_takes_light", lambda _: True)
+        full = engine_image(blender_scene(model), "eevee")
+    finally:
+        bpy.app.handlers.render_pre.remove(seen)
+    assert during[1] == (True, "1024")
     assert np.array_equal(without, full)
     assert without[..., 3].min() == 1.0 and np.ptp(without[..., :3]) > 0.5  # the halo and spheres, lit
 
 
 def test_blenders_lighting_stays_for_what_takes_it():
-    """A Principled surface, an object without a material (Blender's default surface), a scattering
+    """A Principled surface, an object without a material (Blender's default surface), a
+    Principled object drawn through a collection instance, a Principled surface on the output
+    Blender picks for EEVEE (an inactive EEVEE output beats the active "All" one), a scattering
     world and Ombrage's ray-traced variant (Glossy and Refraction BSDFs) take Blender's light; the
     artist's Principled node left unlinked beside an Ombrage node does not."""
     from ombrage.pipeline.blender import sync
@@ -406,12 +419,33 @@ def test_blenders_lighting_stays_for_what_takes_it():
     assert any(n.bl_idname == "ShaderNodeBsdfPrincipled" for n in converted.node_tree.nodes)
     cube.data.materials[0] = converted
     assert not scene_takes_light(bscene)
+    tree = converted.node_tree
+    eevee_output = tree.nodes.new("ShaderNodeOutputMaterial")
+    eevee_output.target = "EEVEE"
+    tree.links.new(
+        next(n for n in tree.nodes if n.bl_idname == "ShaderNodeBsdfPrincipled").outputs[0],
+        eevee_output.inputs["Surface"],
+    )
+    assert not eevee_output.is_active_output and scene_takes_light(bscene)
+    tree.nodes.remove(eevee_output)
+    assert not scene_takes_light(bscene)
+    elsewhere = bpy.data.collections.new("Linked")  # in no scene: drawn only through the instance
+    lit = bpy.data.objects.new("Lit", bpy.data.meshes.new("Lit"))
+    lit.data.materials.append(principled)
+    elsewhere.objects.link(lit)
+    instance = bpy.data.objects.new("Instance", None)
+    instance.instance_type, instance.instance_collection = "COLLECTION", elsewhere
+    bscene.collection.objects.link(instance)
+    assert scene_takes_light(bscene)
+    bpy.data.objects.remove(instance)
+    assert not scene_takes_light(bscene)
     world = bscene.world.node_tree
     scatter = world.nodes.new("ShaderNodeVolumeScatter")
     output = next(n for n in world.nodes if n.bl_idname == "ShaderNodeOutputWorld")
     world.links.new(scatter.outputs[0], output.inputs["Volume"])
     assert scene_takes_light(bscene)
     world.nodes.remove(scatter)
+    assert not scene_takes_light(bscene)
     bscene.ombrage.method = "raytrace"
     sync.sync(bscene)
     assert scene_takes_light(bscene)

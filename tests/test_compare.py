@@ -1,5 +1,7 @@
 """Metrics against hand computation, thresholds from recipes, the sweep grid and the contact sheet."""
 
+import time
+
 import numpy as np
 import pytest
 
@@ -124,8 +126,34 @@ def test_scenes_are_measured_as_their_last_render_comes_in(tmp_path):
         for engine, record in (("eevee", failed), ("cycles", ok), ("numpy", ok)):
             measures.add(Job("one.toml", engine, "one"), record)
         measures.add(Job("two.toml", "cycles", "two"), ok)  # its NumPy render never came
+        diff = images_dir / "one.numpy-cycles.diff.png"
+        deadline = time.monotonic() + 120
+        while not diff.is_file() and time.monotonic() < deadline:  # measured on arrival, not when asked
+            time.sleep(0.1)
+        assert diff.is_file() and not (images_dir / "two.numpy-cycles.diff.png").exists()
         one = measures.of({"scene": "one", "engines": {"numpy": ok, "cycles": ok, "eevee": failed}})
         two = measures.of({"scene": "two", "engines": {"cycles": ok}})
     assert list(one) == ["numpy/cycles"] and two == {}
     assert one["numpy/cycles"]["mae"] == pytest.approx(0.5 / 60) and one["numpy/cycles"]["max_at"] == [2, 1]
-    assert (images_dir / "one.numpy-cycles.diff.png").is_file()
+
+
+def test_a_measuring_process_that_dies_leaves_the_scene_measured_here(tmp_path):
+    """The measuring pool broken (a process killed): the next scene is measured when asked."""
+    import os
+    import signal
+
+    from ombrage.pipeline.batch.jobs import Job
+    from ombrage.pipeline.compare.measures import Measures
+    from ombrage.pipeline.imageio import write_exr
+
+    a, b = images()
+    write_exr(tmp_path / "one.numpy.exr", a)
+    write_exr(tmp_path / "one.cycles.exr", b)
+    ok = {"error": None}
+    with Measures({"one": ["numpy", "cycles"]}, {"one": {}}, tmp_path, 1) as measures:
+        first = measures._pool.submit(os.getpid)  # the process up, then killed
+        os.kill(first.result(), signal.SIGKILL)
+        for engine in ("numpy", "cycles"):
+            measures.add(Job("one.toml", engine, "one"), ok)
+        one = measures.of({"scene": "one", "engines": {"numpy": ok, "cycles": ok}})
+    assert one["numpy/cycles"]["mae"] == pytest.approx(0.5 / 60)

@@ -226,11 +226,11 @@ def test_the_baked_cornell_box_is_the_combined_one_read_from_its_light_maps(tmp_
 
 def test_a_radiosity_render_in_the_batch_reports_its_solve_for_the_plot(tmp_path, monkeypatch):
     """A batch worker's NumPy render of a radiosity scene returns the residuals of its solve (the
-    solver's own, run here apart, to 6 digits), and figure 31's plot draws them without solving
+    solver's own, run here apart, to 6 digits), and figure 31's entry plots them without solving
     again in the client."""
     from ombrage.pipeline.batch.jobs import Job
     from ombrage.pipeline.batch.work import render_job
-    from ombrage.pipeline.figures import plots
+    from ombrage.pipeline.figures.entry import figure_entry
     from ombrage.pipeline.radiosity import display
     from ombrage.pipeline.radiosity.solve import solve
 
@@ -242,5 +242,8 @@ def test_a_radiosity_render_in_the_batch_reports_its_solve_for_the_plot(tmp_path
     assert np.allclose(result["residuals"], expected, rtol=1e-5, atol=0)
     assert render_job(Job(str(COURSE / "02-diffuse.toml"), "numpy", "02", size=(8, 8)))["residuals"] is None
     monkeypatch.setattr(display, "solution_of", None)  # any solve in the plot would fail
-    data = plots.draw_residual(scene, tmp_path / "plot.png", result["residuals"])
+    entry = {"scene": "31", "recipe": str(recipe), "engines": {"numpy": {**result, "image": None}}}
+    figure = figure_entry(entry, read_recipe(recipe), tmp_path / "images")
+    data = figure["plot"]["data"]
     assert data["shots"] == len(expected) - 1 and data["first"] == pytest.approx(expected[0], rel=1e-5)
+    assert (tmp_path / figure["plot"]["png"]).stat().st_size > 10_000

@@ -4,6 +4,7 @@ read back."""
 
 import tempfile
 import warnings
+from contextlib import nullcontext
 from pathlib import Path
 
 import bpy
@@ -11,7 +12,7 @@ import numpy as np
 
 from ..imageio import read_image
 from . import drivers, numpy_engine, properties, sync
-from .lighting import scene_takes_light, skip_unused_lighting
+from .lighting import unused_lighting_skipped
 
 # EEVEE's froxel grid for halos: one slice per this many samples, at most this many froxels.
 HALO_SAMPLES, MAX_FROXELS = 256, 2**25
@@ -84,9 +85,7 @@ def render_image(bscene, engine, path=None):
     properties.register()
     numpy_engine.register()
     configure(bscene, engine)
-    sync.sync(bscene)
-    if engine == "eevee" and not scene_takes_light(bscene):  # after the sync: materials in their variants
-        skip_unused_lighting(bscene)
+    sync.sync(bscene)  # before the lighting is judged: materials in their variants
     r = bscene.render
     settings = r.image_settings
     settings.file_format, settings.color_depth, settings.color_mode = "OPEN_EXR", "32", "RGBA"
@@ -97,7 +96,8 @@ def render_image(bscene, engine, path=None):
         r.filepath = str(target)
         r.use_file_extension = False
         numpy_engine.FAILURES.clear()
-        bpy.ops.render.render(write_still=True, scene=bscene.name)
+        with unused_lighting_skipped(bscene) if engine == "eevee" else nullcontext():
+            bpy.ops.render.render(write_still=True, scene=bscene.name)
         if numpy_engine.FAILURES:
             raise numpy_engine.FAILURES[0]
         for note in numpy_engine.NOTES if engine == "numpy" else ():

@@ -7,8 +7,9 @@ with a Closest-interpolated Image Texture node at the texel's centre (EXTEND, so
 twice) and blends them with the bilinear weights: Cycles and EEVEE then agree with the NumPy sampler
 texel for texel, whatever the wrap mode of each axis. The image is the artist's own, so Blender
 converts its colour space; the NumPy engine decodes it the same way (`texels`). The group reads
-level 0 (magnification) unless MIP levels are used (`pipeline.blender.mipmaps`), at a fixed level
-or at the NumPy engine's own (`auto_level_group`). A material's maps are texture nodes (`pipeline.blender.maps`); the
+one image: level 0 (magnification), or one level for the "Ombrage MIP Texture" group, which reads
+each MIP level through one (`pipeline.blender.mipmaps`) at a fixed level of detail or at the NumPy
+engine's own (`auto_level_group`). A material's maps are texture nodes (`pipeline.blender.maps`); the
 images themselves are in `pipeline.blender.images`. This module imports no `bpy`.
 """
 
@@ -19,7 +20,7 @@ from ..texture import Sampler, footprint
 from ..texture.sample import LEVEL_COLORS, level_weight
 from ..texture.wrap import taps
 from .corners import CORNER_POSITION, attribute, blend, corner_uv, on_affine, screen_weights
-from .nodeops import GROUP_NODE, NodeOps, Socket, get_or_create, is_socket
+from .nodeops import NodeOps, Socket, get_or_create, is_socket
 
 IMAGE_PREFIX = "Ombrage · "  # the images Ombrage makes (a recipe's textures, MIP levels)
 
@@ -73,7 +74,7 @@ def lookup(o, image, u, v, linear, sampler, channel="rgb"):
 
 def texture_group(node_groups, image, sampler, channel="rgb"):
     """Shader group "Ombrage Texture · <image> · <sampler>": UV in, the texel colour (or alpha, as a
-    grey colour) out (level 0)."""
+    grey colour) of that one image out (level 0, or one MIP level)."""
     w, h = image.size
 
     def build(tree, node_groups):
@@ -110,7 +111,7 @@ def mip_texture_group(node_groups, images, sampler, show_levels=False, channel="
                 return tuple(float(c) for c in LEVEL_COLORS[min(k, len(LEVEL_COLORS) - 1)])
             level = dataclasses.replace(sampler, mag_filter="linear" if linear else "nearest")
             group = texture_group(node_groups, images[k], level, channel)
-            return o.node(GROUP_NODE[tree.bl_idname], [(0, given["UV"])], node_tree=group).outputs[0]
+            return o.node("ShaderNodeGroup", [(0, given["UV"])], node_tree=group).outputs[0]
 
         color = o.scale(read(0, sampler.mag_filter == "linear"), o.sub(1.0, minified))
         linear = sampler.min_filter.startswith("linear")
@@ -132,7 +133,9 @@ def mip_texture_group(node_groups, images, sampler, show_levels=False, channel="
         Socket("Level", "NodeSocketFloat"),
         Socket("Color", "NodeSocketColor", "OUTPUT"),
     ]
-    tree = get_or_create(node_groups, name, "ShaderNodeTree", repr(([i.name for i in images], code)), sockets, build)
+    # the levels' sizes in the key: the fingerprint names the level groups, not what they hold
+    key = repr(([(i.name, *i.size) for i in images], code))
+    tree = get_or_create(node_groups, name, "ShaderNodeTree", key, sockets, build)
     tree["ombrage_image"], tree["ombrage_sampler"], tree["ombrage_show_levels"] = images[0].name, code, show_levels
     return tree
 

@@ -5,7 +5,7 @@ come first), so that the measuring fills the cores the batch leaves idle."""
 import multiprocessing
 import os
 import signal
-from concurrent.futures import BrokenExecutor, CancelledError, ProcessPoolExecutor
+from concurrent.futures import BrokenExecutor, ProcessPoolExecutor
 from itertools import combinations
 from pathlib import Path
 
@@ -47,10 +47,10 @@ class Measures:
         context = multiprocessing.get_context("spawn")  # the client's Dask threads make fork unsafe
         self._pool = ProcessPoolExecutor(processes, mp_context=context, initializer=_measuring_process)
 
-    def __enter__(self):
+    def __enter__(self) -> "Measures":
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc) -> None:
         self._pool.shutdown(cancel_futures=True)
 
     def add(self, job: Job, record: dict) -> None:
@@ -60,7 +60,10 @@ class Measures:
         expected = self._expected[job.name]
         if all(e in renders for e in expected):
             entry = {"scene": job.name, "engines": {e: renders[e] for e in expected}}
-            self._futures[job.name] = self._pool.submit(pairs, entry, self._datas[job.name], self._images)
+            try:
+                self._futures[job.name] = self._pool.submit(pairs, entry, self._datas[job.name], self._images)
+            except BrokenExecutor:  # a measuring process died: `of` measures the scene here
+                pass
 
     def of(self, entry: dict) -> dict:
         """The pairs of a scene entry: as measured while rendering, or measured now (a scene an
@@ -69,6 +72,6 @@ class Measures:
         if future is not None:
             try:
                 return future.result()
-            except (BrokenExecutor, CancelledError):  # the pool went down: measure here instead
+            except BrokenExecutor:  # the pool went down: measure here instead
                 pass
         return pairs(entry, self._datas[entry["scene"]], self._images)

@@ -67,6 +67,8 @@ def _entries(names, engines, records, images, measures):
         entry["pairs"] = measures.of(entry)
         entry["status"] = _status(entry)
         entry["figure"] = figure_entry(entry, data, images)
+        for record in entry["engines"].values():
+            record.pop("residuals", None)  # plotted if the figure asks; up to max_iterations values
         entries.append(entry)
     return entries
 
