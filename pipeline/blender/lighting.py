@@ -80,19 +80,28 @@ def _unreadable(obj):
     return foreign or len(getattr(obj, "particle_systems", ())) > 0
 
 
-def _object_takes_light(obj, seen):
+def _object_takes_light(obj, seen, materials):
+    """Whether `obj` (or what it instances) is lit; `materials` memoizes each material's answer,
+    which objects share."""
     if obj.as_pointer() in seen:
         return False
     seen.add(obj.as_pointer())
     if obj.instance_type == "COLLECTION" and obj.instance_collection is not None:
-        if any(_object_takes_light(o, seen) for o in obj.instance_collection.all_objects):
+        if any(_object_takes_light(o, seen, materials) for o in obj.instance_collection.all_objects):
             return True
     if obj.type in UNDRAWN:
         return False
     if _unreadable(obj):
         return True
+
+    def lit(material):
+        key = material.as_pointer() if material is not None else None
+        if key not in materials:
+            materials[key] = material_takes_light(material)
+        return materials[key]
+
     slots = obj.material_slots
-    return not slots or any(material_takes_light(slot.material) for slot in slots)
+    return not slots or any(lit(slot.material) for slot in slots)
 
 
 def _world_takes_light(world):
@@ -107,8 +116,8 @@ def scene_takes_light(bscene: bpy.types.Scene) -> bool:
     """Whether anything EEVEE renders of `bscene` is shaded by Blender's lights or world."""
     if bscene.background_set is not None or any(layer.use and layer.material_override for layer in bscene.view_layers):
         return True
-    seen = set()
-    return _world_takes_light(bscene.world) or any(_object_takes_light(obj, seen) for obj in bscene.objects)
+    seen, materials = set(), {}
+    return _world_takes_light(bscene.world) or any(_object_takes_light(obj, seen, materials) for obj in bscene.objects)
 
 
 @contextmanager
