@@ -449,3 +449,38 @@ def test_blenders_lighting_stays_for_what_takes_it():
     bscene.ombrage.method = "raytrace"
     sync.sync(bscene)
     assert scene_takes_light(bscene)
+
+
+def test_cycles_and_eevee_of_one_build_are_those_of_their_own_builds(monkeypatch):
+    """A batch worker builds a scene once for Cycles and EEVEE (`render_jobs`): each image is equal to
+    the bit to the one a build of its own gives (`render_job`), in either order; the second engine
+    spends nothing on building; after a failed render the next engine builds the scene anew."""
+    from ombrage.pipeline.batch import work
+    from ombrage.pipeline.batch.jobs import Job
+
+    from pipeline_helpers import COURSE
+
+    recipe = str(COURSE / "10-transparency.toml")
+    cycles, eevee = (Job(recipe, e, "10", size=(64, 48)) for e in ("cycles", "eevee"))
+    alone = {job.engine: work.render_job(job) for job in (cycles, eevee)}
+    for order in ((cycles, eevee), (eevee, cycles)):
+        results = work.render_jobs(order)
+        for job, result in zip(order, results, strict=True):
+            assert result["error"] is None
+            assert np.array_equal(result["image"], alone[job.engine]["image"])
+        assert results[0]["build_seconds"] > 0.05 > results[1]["build_seconds"]
+    from ombrage.pipeline.blender import render as blender_render
+
+    render_image, calls = blender_render.render_image, []
+
+    def failing_once(bscene, engine, path=None):
+        calls.append(engine)
+        if len(calls) == 1:
+            raise RuntimeError("GPU lost")
+        return render_image(bscene, engine, path)
+
+    monkeypatch.setattr(blender_render, "render_image", failing_once)
+    first, second = work.render_jobs((cycles, eevee))
+    assert first["error"] == "cycles failed: RuntimeError: GPU lost" and first["kind"] == "engine"
+    assert second["error"] is None and np.array_equal(second["image"], alone["eevee"]["image"])
+    assert second["build_seconds"] > 0.05  # built again

@@ -157,3 +157,22 @@ def test_a_measuring_process_that_dies_leaves_the_scene_measured_here(tmp_path):
             measures.add(Job("one.toml", engine, "one"), ok)
         one = measures.of({"scene": "one", "engines": {"numpy": ok, "cycles": ok}})
     assert one["numpy/cycles"]["mae"] == pytest.approx(0.5 / 60)
+
+
+def test_a_scenes_blender_engines_are_one_task_and_numpy_renders_alone():
+    """Cycles and EEVEE of one scene (recipe, overrides, size, name) go to a worker together, to be
+    built once; a NumPy render, another scene or another variant of a sweep are tasks of their own."""
+    from ombrage.pipeline.batch.jobs import Job
+    from ombrage.pipeline.batch.run import tasks
+
+    jobs = [Job("/a.toml", e, "a") for e in ("numpy", "cycles", "eevee")]
+    jobs += [Job("/b.toml", "eevee", "b"), Job("/b.toml", "cycles", "b", size=(8, 8))]
+    jobs += [Job("/a.toml", e, "a-1", overrides=(("render.width", [1]),)) for e in ("cycles", "eevee")]
+    got = [[(j.name, j.engine, j.size) for j in task] for task in tasks(jobs)]
+    assert got == [
+        [("a", "numpy", None)],
+        [("a", "cycles", None), ("a", "eevee", None)],
+        [("b", "eevee", None)],
+        [("b", "cycles", (8, 8))],
+        [("a-1", "cycles", None), ("a-1", "eevee", None)],
+    ]

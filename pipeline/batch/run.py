@@ -21,7 +21,7 @@ from ..files import write_text
 from ..imageio import write_exr, write_png
 from ..recipe import RecipeError
 from .jobs import Job, job_hash, ombrage_version
-from .work import failed, render_job
+from .work import failed, render_jobs
 
 if TYPE_CHECKING:  # imported when a batch runs (they take a while to import)
     from dask.distributed import Client
@@ -59,6 +59,17 @@ def _store(out, job, digest, result):
     }
     write_text(sidecar(out, job), json.dumps(record, indent=1))
     return record
+
+
+def tasks(jobs: Sequence[Job]) -> list[tuple[Job, ...]]:
+    """The jobs as worker tasks: the Blender engines of one scene (same recipe, overrides, size and
+    name) together, so that the scene is built once for them; a NumPy job on its own."""
+    grouped = {}
+    for job in jobs:
+        blender = job.engine != "numpy"
+        key = (blender, job.recipe, repr(job.overrides), job.size, job.name, job.log_dir) if blender else job
+        grouped.setdefault(key, []).append(job)
+    return [tuple(group) for group in grouped.values()]
 
 
 @contextmanager
@@ -130,18 +141,20 @@ def run(
             return records, interrupted
         with client(n_jobs, scheduler) as c:
             futures = {
-                c.submit(render_job, job, key=f"{job.stem}-{digests[job][:12]}", pure=False): job for job in todo
+                c.submit(render_jobs, task, key="+".join(f"{j.stem}-{digests[j][:12]}" for j in task), pure=False): task
+                for task in tasks(todo)
             }
             try:
                 for future in as_completed(futures):
-                    job = futures[future]
+                    task = futures[future]
                     try:
-                        result = future.result()
+                        results = future.result()
                     except Exception as e:  # the task's workers kept dying (KilledWorker)
-                        result = failed(f"lost its worker: {e}", "engine")
-                    keep(job, _store(out, job, digests[job], result))
-                    bar.set_postfix_str(job.stem)
-                    bar.update()
+                        results = [failed(f"lost its worker: {e}", "engine") for _ in task]
+                    for job, result in zip(task, results, strict=True):
+                        keep(job, _store(out, job, digests[job], result))
+                        bar.set_postfix_str(job.stem)
+                        bar.update()
             except KeyboardInterrupt:
                 interrupted = True
                 c.cancel(list(futures))

@@ -1,10 +1,12 @@
-"""What a worker does with one job: load the recipe, render it with the engine, and return the
-image to the client (which writes it), or the error, as a plain dict. Runs in Dask workers."""
+"""What a worker does with the jobs of one scene: load the recipe, render it with each engine, and
+return each image to the client (which writes it), or the error, as a plain dict. Runs in Dask
+workers."""
 
 import os
 import threading
 import time
 import traceback
+from collections.abc import Sequence
 
 from ..errors import INPUT_ERRORS, one_line
 from ..platform import keep_freed_memory
@@ -36,23 +38,76 @@ def _residuals(model):
     return [float(f"{r:.6g}") for r in solution_of(model).residuals]
 
 
-def _image(job):
-    """(image, build seconds, render seconds, radiosity residuals or None) of a job."""
+class _Scene:
+    """What the jobs of one scene share in a worker: its recipe, loaded once, and its Blender scene,
+    built once for every Blender engine (Cycles and EEVEE render a built scene alike, to the bit)."""
+
+    def __init__(self, job):
+        self.job, self.model, self.bscene = job, None, None
+
+    def loaded(self):
+        if self.model is None:
+            job = self.job
+            self.model = load_recipe(job.recipe, size=job.size, overrides=job.overrides)
+        return self.model
+
+    def built(self):
+        if self.bscene is None:
+            from ..blender.session import built_scene
+
+            self.bscene = built_scene(self.loaded())
+        return self.bscene
+
+
+def _image(job, scene):
+    """(image, build seconds, render seconds, radiosity residuals or None) of a job; build seconds are
+    what this job spent loading and building (none when an earlier job of its scene did)."""
     t0 = time.perf_counter()
-    model = load_recipe(job.recipe, size=job.size, overrides=job.overrides)
     if job.engine == "numpy":
         from ..raster import render
 
+        model = scene.loaded()
         t1 = time.perf_counter()
         image = render(model)
         return image, t1 - t0, time.perf_counter() - t1, _residuals(model)
     with _BLENDER:
         from ..blender.render import render_image
-        from ..blender.session import built_scene
 
-        bscene = built_scene(model)
+        bscene = scene.built()
         t1 = time.perf_counter()
-        return render_image(bscene, job.engine), t1 - t0, time.perf_counter() - t1, None
+        try:
+            return render_image(bscene, job.engine), t1 - t0, time.perf_counter() - t1, None
+        except Exception:
+            scene.bscene = None  # a failed render may leave the scene half set: the next job builds anew
+            raise
+
+
+def render_jobs(jobs: Sequence[Job]) -> list[dict]:
+    """`render_job` of each of `jobs`, which differ only by engine: the recipe is loaded once and
+    the Blender scene built once for all of them."""
+    keep_freed_memory()  # as `ombrage render` does: a worker renders frame after frame
+    scene = _Scene(jobs[0])
+    return [_result(job, scene) for job in jobs]
+
+
+def render_job(job: Job) -> dict:
+    """{"image": (H, W, 4) float32 or None, "error": one line or None, "kind": "input" | "engine",
+    "build_seconds", "seconds", "worker", "residuals": a radiosity solve's or None} for `job`;
+    never raises, so one failure stops nothing."""
+    return render_jobs([job])[0]
+
+
+def _result(job, scene):
+    _quiet(job.log_dir, job.stem)
+    result = {**failed(None, None), "worker": f"{os.uname().nodename}:{os.getpid()}"}
+    try:
+        result["image"], result["build_seconds"], result["seconds"], result["residuals"] = _image(job, scene)
+    except INPUT_ERRORS as e:
+        result.update(error=one_line(e), kind="input")
+    except Exception as e:  # an engine failing: reported with the job, the batch goes on
+        traceback.print_exc()
+        result.update(error=one_line(f"{job.engine} failed: {type(e).__name__}: {e}"), kind="engine")
+    return result
 
 
 def failed(error: str | None, kind: str | None) -> dict:
@@ -66,20 +121,3 @@ def failed(error: str | None, kind: str | None) -> dict:
         "worker": None,
         "residuals": None,
     }
-
-
-def render_job(job: Job) -> dict:
-    """{"image": (H, W, 4) float32 or None, "error": one line or None, "kind": "input" | "engine",
-    "build_seconds", "seconds", "worker", "residuals": a radiosity solve's or None} for `job`;
-    never raises, so one failure stops nothing."""
-    _quiet(job.log_dir, job.stem)
-    keep_freed_memory()  # as `ombrage render` does: a worker renders frame after frame
-    result = {**failed(None, None), "worker": f"{os.uname().nodename}:{os.getpid()}"}
-    try:
-        result["image"], result["build_seconds"], result["seconds"], result["residuals"] = _image(job)
-    except INPUT_ERRORS as e:
-        result.update(error=one_line(e), kind="input")
-    except Exception as e:  # an engine failing: reported with the job, the batch goes on
-        traceback.print_exc()
-        result.update(error=one_line(f"{job.engine} failed: {type(e).__name__}: {e}"), kind="engine")
-    return result
