@@ -176,3 +176,38 @@ def test_a_scenes_blender_engines_are_one_task_and_numpy_renders_alone():
         [("b", "cycles", (8, 8))],
         [("a-1", "cycles", None), ("a-1", "eevee", None)],
     ]
+
+
+def test_the_numpy_renders_of_one_radiosity_solution_are_one_task_solved_once(tmp_path, monkeypatch):
+    """Figures 31 and 32 see the same box: one task, which solves it once and gives each figure the
+    image a solve of its own gives. Other solver settings, another method or a recipe that does not
+    load make tasks of their own (the last reports its error when it runs)."""
+    from ombrage.pipeline.batch import work
+    from ombrage.pipeline.batch.jobs import Job
+    from ombrage.pipeline.batch.run import tasks
+    from ombrage.pipeline.radiosity import display
+
+    from pipeline_helpers import COURSE
+
+    box, combined = (str(COURSE / f"{name}.toml") for name in ("31-cornell-radiosity", "32-cornell-combined"))
+    coarse = (("radiosity.patch_size", 4.0),)
+    jobs = [Job(box, "numpy", "31", size=(8, 8)), Job(combined, "numpy", "32", size=(16, 16))]
+    jobs += [Job(box, "numpy", "31-coarse", overrides=coarse), Job(str(COURSE / "02-diffuse.toml"), "numpy", "02")]
+    jobs += [Job(str(tmp_path / "missing.toml"), "numpy", "missing")]
+    assert [[j.name for j in task] for task in tasks(jobs)] == [["31", "32"], ["31-coarse"], ["02"], ["missing"]]
+    alone = []
+    for job in jobs[:2]:
+        display._SOLVED.clear()
+        alone.append(work.render_job(job)["image"])
+    display._SOLVED.clear()
+    solve, solves = display.solve, []
+
+    def counted(*args):
+        solves.append(args)
+        return solve(*args)
+
+    monkeypatch.setattr(display, "solve", counted)
+    results = work.render_jobs(tuple(jobs[:2]))
+    assert len(solves) == 1
+    for result, image in zip(results, alone, strict=True):
+        assert result["error"] is None and np.array_equal(result["image"], image)

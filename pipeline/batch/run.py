@@ -17,9 +17,10 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ..errors import INPUT_ERRORS
 from ..files import write_text
 from ..imageio import write_exr, write_png
-from ..recipe import RecipeError
+from ..recipe import RecipeError, load_recipe, read_recipe
 from .jobs import Job, job_hash, ombrage_version
 from .work import failed, render_jobs
 
@@ -62,14 +63,28 @@ def _store(out, job, digest, result):
 
 
 def tasks(jobs: Sequence[Job]) -> list[tuple[Job, ...]]:
-    """The jobs as worker tasks: the Blender engines of one scene (same recipe, overrides, size and
-    name) together, so that the scene is built once for them; a NumPy job on its own."""
+    """The jobs as worker tasks, each task's jobs sharing work in one worker: the Blender engines of
+    one scene (same recipe, overrides, size and name), which build it once; the NumPy renders of
+    one radiosity solution (the same box seen by several figures or cameras), which solve it once.
+    Any other job is a task of its own."""
     grouped = {}
     for job in jobs:
-        blender = job.engine != "numpy"
-        key = (blender, job.recipe, repr(job.overrides), job.size, job.name, job.log_dir) if blender else job
-        grouped.setdefault(key, []).append(job)
+        grouped.setdefault(_shared_work(job) or job, []).append(job)
     return [tuple(group) for group in grouped.values()]
+
+
+def _shared_work(job):
+    """The key of the work `job` can share with others, or None."""
+    if job.engine != "numpy":
+        return ("build", job.recipe, repr(job.overrides), job.size, job.name, job.log_dir)
+    try:
+        if read_recipe(job.recipe, job.overrides).get("render", {}).get("method") != "radiosity":
+            return None
+        from ..radiosity.display import solution_key
+
+        return ("solve", solution_key(load_recipe(job.recipe, size=job.size, overrides=job.overrides)), job.log_dir)
+    except INPUT_ERRORS:  # the job reports it when it runs
+        return None
 
 
 @contextmanager

@@ -83,11 +83,12 @@ def _image(job, scene):
 
 
 def render_jobs(jobs: Sequence[Job]) -> list[dict]:
-    """`render_job` of each of `jobs`, which differ only by engine: the recipe is loaded once and
-    the Blender scene built once for all of them."""
+    """`render_job` of each of `jobs`, one after the other in this process: each scene (recipe,
+    overrides, size) loaded once and built once for all its Blender engines; a radiosity solution
+    solved once for all the scenes that share it (`display.solution_of`)."""
     keep_freed_memory()  # as `ombrage render` does: a worker renders frame after frame
-    scene = _Scene(jobs[0])
-    return [_result(job, scene) for job in jobs]
+    scenes = {}
+    return [_result(job, scenes.setdefault((job.recipe, repr(job.overrides), job.size), _Scene(job))) for job in jobs]
 
 
 def render_job(job: Job) -> dict:

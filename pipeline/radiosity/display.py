@@ -27,7 +27,7 @@ CACHE_SIZE = 2  # solutions kept: a scene seen from another camera (or again) is
 _SOLVED = OrderedDict()
 
 
-def _digest(scene):
+def solution_key(scene: Scene) -> str:
     """A key of what the solution depends on: geometry, materials' ρ and E, lights, settings."""
     h = hashlib.blake2b(digest_size=20)
     settings = dataclasses.replace(scene.radiosity, display="solution")
@@ -51,7 +51,7 @@ def _digest(scene):
 
 def solution_of(scene: Scene) -> Solution:
     """The radiosity solution of the scene, solved once for each scene content."""
-    key = _digest(scene)
+    key = solution_key(scene)
     if key in _SOLVED:
         _SOLVED.move_to_end(key)
         return _SOLVED[key]
