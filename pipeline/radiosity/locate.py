@@ -9,7 +9,7 @@ barycentric is greatest (the one it lies in; the nearest, where rounding puts it
 
 import numpy as np
 
-from ..raytrace.bvh import ranges
+from ..ranges import ranges
 
 OVERLAP_MARGIN = 1e-9  # cells are widened by this (in u, v) when listing the elements that meet them
 CELLS_ACROSS = 4  # grid cells per side over √(elements): some 16 cells an element, one to three elements a cell

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..ranges import ranges
+
 SUBPIXEL = 4096  # 1/4096 pixel: positions snap by at most 1/8192 pixel
 CANDIDATES_PER_CHUNK = 1 << 20  # bounds memory and keeps temporaries in cache-friendly sizes
 
@@ -145,20 +147,24 @@ def _edges(X, Y, i0, j0, margin=0, degenerate=None):
 
 
 def _covered(sel, nx, ny, e0, sa, sb):
-    """(triangle, dx, dy) of the pixel centres (i0 + dx, j0 + dy) that triangles `sel` cover,
-    each triangle's box of centres enumerated row by row."""
-    counts = nx[sel] * ny[sel]
-    starts = np.cumsum(counts) - counts
-    local = np.repeat(np.arange(len(sel)), counts)
-    k = np.arange(counts.sum()) - starts[local]
-    nxl = nx[sel][local]
-    dy = k // nxl
-    dx = k - dy * nxl
-    t = sel[local]
-    inside = np.ones(len(t), bool)
+    """(triangle, dx, dy) of the pixel centres (i0 + dx, j0 + dy) that triangles `sel` cover, row
+    by row: in each row of a triangle's box, the run of centres inside its three edges, bounded
+    exactly in integers (edge i holds where e0 + sb·dy + sa·dx ≥ 0), with no centre tested alone."""
+    rows = ny[sel]
+    t = np.repeat(sel, rows)
+    dy = ranges(np.zeros(len(sel), np.int64), rows)
+    first, last = np.zeros(len(t), np.int64), nx[t] - 1
     for i in range(3):
-        inside &= e0[i][t] + sa[i][t] * dx + sb[i][t] * dy >= 0
-    return t[inside], dx[inside], dy[inside]
+        step, at_row = sa[i][t], e0[i][t] + sb[i][t] * dy
+        divisor = np.where(step == 0, 1, np.abs(step))
+        # step > 0: dx ≥ ceil(−at_row / step); step < 0: dx ≤ floor(at_row / −step); 0: the whole row or none
+        first = np.where(step > 0, np.maximum(first, -(at_row // divisor)), first)
+        last = np.where(step < 0, np.minimum(last, at_row // divisor), last)
+        last = np.where((step == 0) & (at_row < 0), -1, last)
+    count = np.maximum(last - first + 1, 0)
+    run = np.flatnonzero(count)
+    t, dy, first, count = t[run], dy[run], first[run], count[run]
+    return np.repeat(t, count), ranges(first, count), np.repeat(dy, count)
 
 
 def _covered_small(sel, nx, ny, e0, sa, sb):

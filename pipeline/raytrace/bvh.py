@@ -32,6 +32,7 @@ from functools import partial
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..ranges import ranges
 from .dense import DENSE, Planes, dense_hits, triangle_planes
 
 LEAF = 4
@@ -62,11 +63,6 @@ class BVH:
     leaf_margin: np.ndarray  # (L, 2, LEAF) how far clear of a plane a packet must be, in n·x and in n·d
     corners: np.ndarray  # (9, T) first corner v0 and edges e1, e2 of every triangle, by component
     dense: Planes | None = None  # for at most DENSE triangles: closest hits without the hierarchy
-
-
-def ranges(start: np.ndarray, count: np.ndarray) -> np.ndarray:
-    """The positions start[i] .. start[i] + count[i] − 1 of every range, concatenated."""
-    return np.repeat(start, count) + np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
 
 
 def _half_area(lo, hi):
