@@ -87,10 +87,16 @@ class HemicubeShooter:
             frags = rasterize(clip, r, height)
             if not len(frags.pixel):
                 continue
-            element = above[keep[tri[frags.tri]]]
-            order = np.lexsort((frags.depth, frags.pixel))
-            pixel = frags.pixel[order]
-            first = np.ones(len(order), bool)
-            first[1:] = pixel[1:] != pixel[:-1]
-            F += np.bincount(element[order[first]], weights[pixel[first]], len(F))
+            pixel, nearest = _item_buffer(frags, r * height)
+            F += np.bincount(above[keep[tri[frags.tri[nearest]]]], weights[pixel], len(F))
         return F
+
+
+def _item_buffer(frags, pixels):
+    """(pixel, fragment) of the nearest fragment at each covered pixel, by pixel: a z-buffer, its
+    ties (equal depths) going to the first fragment drawn."""
+    depth = np.full(pixels, np.inf)
+    np.minimum.at(depth, frags.pixel, frags.depth)
+    front = np.flatnonzero(frags.depth == depth[frags.pixel])
+    pixel, first = np.unique(frags.pixel[front], return_index=True)
+    return pixel, front[first]
