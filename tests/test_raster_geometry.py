@@ -56,6 +56,35 @@ def test_shared_edges_have_no_cracks_and_no_double_coverage():
     assert counts.max() == 1 and counts.sum() == 16
 
 
+def test_large_triangles_cover_the_pixel_centres_inside_them():
+    """Triangles of up to 300 pixels, partly off screen, in either winding: each covers exactly the
+    pixel centres strictly inside it (found here centre by centre from the corners' barycentrics;
+    centres within 1e-3 pixel of an edge, where the fill rule decides, are left out)."""
+    rng = np.random.default_rng(11)
+    width, height, n = 200, 150, 60
+    screen = rng.uniform(-40, 240, (n, 1, 2)) + rng.normal(0, 120, (n, 3, 2))
+    clip = np.concatenate([screen[..., :1] / width * 2 - 1, 1 - screen[..., 1:] / height * 2, np.ones((n, 3, 2))], -1)
+    frags = rasterize(clip, width, height)
+    covered = set(zip(frags.tri.tolist(), frags.pixel.tolist(), strict=True))
+    jj, ii = np.mgrid[0:height, 0:width]
+    centre = np.stack([ii.ravel() + 0.5, jj.ravel() + 0.5], -1)
+    checked = 0
+
+    def cross(u, v):
+        return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+    for t, (a, b, c) in enumerate(screen):
+        area = cross(b - a, c - a)
+        if abs(area) < 1.0:
+            continue
+        edges = [cross(q - p, centre - p) / np.linalg.norm(q - p) * np.sign(area) for p, q in ((a, b), (b, c), (c, a))]
+        inside, clear = np.all([e > 0 for e in edges], 0), np.all([np.abs(e) > 1e-3 for e in edges], 0)
+        for pixel in np.flatnonzero(clear):
+            assert ((t, int(pixel)) in covered) == bool(inside[pixel])
+        checked += int(inside.sum())
+    assert checked > 100_000
+
+
 def test_zero_area_triangles_are_skipped_and_an_empty_scene_is_background():
     flat = Mesh([[0, 0, 0], [1, 1, 0], [2, 2, 0]], [[0, 1, 2]])
     img = render(
