@@ -13,7 +13,7 @@ from ombrage.pipeline.raster.camera import pixel_rays
 from ombrage.pipeline.raster.geometry import build_soup
 from ombrage.pipeline.raster.render import covering_triangles
 from ombrage.pipeline.raytrace import dense
-from ombrage.pipeline.raytrace.bvh import all_hits, build, closest_hits, may_meet
+from ombrage.pipeline.raytrace.bvh import all_hits, build, closest_hits, disc_may_meet
 from ombrage.pipeline.raytrace.dense import DENSE
 from ombrage.pipeline.raytrace.lightview import light_view, shadow_hits
 from ombrage.pipeline.recipe import look_at
@@ -215,29 +215,29 @@ def test_camera_rays_meet_only_triangles_the_conservative_coverage_lists():
 
 
 def test_cones_left_untraced_meet_nothing():
-    """Points whose cone to a disc light `may_meet` rules out: no segment to a point of the disc
-    (sampled densely) meets a triangle."""
+    """Points whose cone to a disc light `disc_may_meet` rules out: no segment to a point of the disc
+    (sampled densely: its centre and rings at 1/4 .. 4/4 of its radius) meets a triangle; and every
+    point whose segment to the disc's centre meets one is kept."""
     rng = np.random.default_rng(4)
     corners = scattered(rng, n=60, size=0.3) * [0.3, 0.3, 0.3]  # a cluster in [−0.6, 0.6]³, the floor at −0.75
+    wall = [[0.8, -0.5, 2.0], [0.8, 0.5, 2.0], [0.8, 0.0, 3.0]]  # beside the disc's centre: cones cross its plane
+    corners = np.concatenate([corners, [wall]])
     bvh = build(corners)
-    P = np.c_[rng.uniform(-6, 6, (400, 2)), np.full(400, -0.7)]
+    P = np.c_[rng.uniform(-2, 2, (400, 2)), np.full(400, -0.7)]  # in and around the cluster's shadow
     C, R = np.array([0.5, 0.0, 4.0]), 0.6
-    reach = R * np.sqrt(1 - ((P - C) / np.linalg.norm(P - C, axis=1, keepdims=True)) ** 2)
-    maybe = may_meet(bvh, P, C - reach - P, C + reach - P)
+    maybe = disc_may_meet(bvh, P, C, R)
     assert 20 < (~maybe).sum() < 380
-    angles = np.linspace(0, 2 * np.pi, 24, endpoint=False)
-    for p in P[~maybe][:60]:
+    to_centre = C - P
+    t = brute_force(corners, P, to_centre / np.linalg.norm(to_centre, axis=1, keepdims=True))
+    assert maybe[((t > 0) & (t < np.linalg.norm(to_centre, axis=1)[:, None])).any(1)].all()
+    angles = np.linspace(0, 2 * np.pi, 48, endpoint=False)
+    for p in P[~maybe]:
         w = (p - C) / np.linalg.norm(p - C)
         a = np.cross(w, [1.0, 0, 0])
         a /= np.linalg.norm(a)
         b = np.cross(w, a)
-        disc = C + R * np.concatenate([[0], np.ones(24), 0.5 * np.ones(24)])[:, None] * np.concatenate(
-            [
-                [[0, 0, 0]],
-                np.outer(np.cos(angles), a) + np.outer(np.sin(angles), b),
-                np.outer(np.cos(angles), a) + np.outer(np.sin(angles), b),
-            ]
-        )
+        ring = np.outer(np.cos(angles), a) + np.outer(np.sin(angles), b)
+        disc = C + R * np.concatenate([[[0, 0, 0]]] + [f * ring for f in (0.25, 0.5, 0.75, 1.0)])
         d = disc - p
         length = np.linalg.norm(d, axis=1)
         t = brute_force(corners, np.broadcast_to(p, d.shape), d / length[:, None])

@@ -24,7 +24,7 @@ rounding of any of these tests, so no box a ray passes through is ever left out:
 exact nearest Möller–Trumbore hits, whatever the hierarchy and the packets.
 In scenes of at most DENSE triangles `closest_hits` does not traverse: every ray meets every
 triangle (`dense`), the same Möller–Trumbore hits (on an exact tie, the lower triangle index);
-`all_hits` and `may_meet` still walk the hierarchy."""
+`all_hits` and `disc_may_meet` still walk the hierarchy."""
 
 from dataclasses import dataclass
 from functools import partial
@@ -45,7 +45,6 @@ PAIRS = 1 << 13  # group-node pairs tested together (temporaries in cache)
 BLOCK = 1 << 14  # ray-triangle tests made together (temporaries in cache)
 BINS = 16  # candidate planes per axis for the surface-area heuristic
 EPSILON = 1e-12
-FEW_LEAVES = 4  # `may_meet` checks the leaves of cones that reach this many at most
 EMPTY = np.iinfo(np.int64).min  # an unused child slot
 
 
@@ -602,38 +601,115 @@ def _prepare(origin, direction, grouped):
     return origin, inv_dir, order, octant[order]
 
 
-def may_meet(bvh: BVH, origin: np.ndarray, d_lo: np.ndarray, d_hi: np.ndarray) -> np.ndarray:
-    """Whether any segment from a point `origin` (n, 3) to origin + D, D within [d_lo, d_hi]
-    (n, 3 each: a cone of shadow rays towards an extended light), may meet a triangle: the same
-    interval tests as a packet's, one group per point (a leaf all of whose planes the segments
-    leave, moving away, is left out). False is certain; True is only possible (a cone reaching
-    more than FEW_LEAVES leaves is not looked at closer)."""
+def disc_may_meet(bvh: BVH, origin: np.ndarray, centre: ArrayLike, radius: float) -> np.ndarray:
+    """Whether any segment from a point `origin` (n, 3) to a point of the disc of `radius` about
+    `centre` facing it (the cone of shadow rays towards an extended light) may meet a triangle.
+    The cones descend the tree into the boxes that both their box of segments may enter (the same
+    interval tests as a packet's) and their cone does not pass clear of (the boxes' bounding
+    spheres); then each triangle of the leaves reached is left out when the cone lies wholly on one
+    side of its plane, or misses its bounding sphere. False is certain; True is only possible."""
     n = len(origin)
     if not n or not len(bvh.leaf_tris):
         return np.zeros(n, bool)
+    C = np.asarray(centre, float)
+    cone = Cone(origin, C - origin, radius, 1e-9 * (np.abs(C).max() + np.abs(origin).max() + radius))
+    meets = np.zeros(n, bool)
+    for c, leaf in _cone_leaves(bvh, cone, _segment_box(origin, *_disc_bounds(C, radius, cone.axis, origin))):
+        meets[c[_cone_near_triangles(bvh, cone.take(c), leaf).any(1)]] = True
+    return meets
+
+
+@dataclass
+class Cone:
+    """The segments from each apex P (n, 3) to the points of a disc of `radius` facing it, its centre
+    at P + axis·length."""
+
+    apex: np.ndarray
+    towards: np.ndarray  # (n, 3) from the apex to the disc's centre
+    radius: float
+    margin: float  # how far beyond the cone a sphere must lie (rounding)
+
+    def __post_init__(self):
+        self.length = np.linalg.norm(self.towards, axis=1)
+        self.axis = self.towards / self.length[:, None]
+
+    def take(self, at: np.ndarray) -> "Cone":
+        return Cone(self.apex[at], self.towards[at], self.radius, self.margin)
+
+    def misses(self, centre: np.ndarray, rho: np.ndarray) -> np.ndarray:
+        """Whether spheres (centres (3, m, k), radii (m, k), k per cone) lie clear of the cones: at
+        height h = (B − P)·axis and distance d off the axis, beyond the side (d·cos α − h·sin α > ρ,
+        tan α = radius / length) or the ends (h < −ρ, h > length + ρ)."""
+        rho = rho + self.margin
+        v = centre - self.apex.T[:, :, None]
+        h = np.einsum("kml,km->ml", v, self.axis.T)
+        d = np.sqrt(np.maximum(_squared(v) - h * h, 0.0))
+        length = self.length[:, None]
+        return (d * length - h * self.radius > rho * np.hypot(length, self.radius)) | (h < -rho) | (h > length + rho)
+
+
+def _disc_bounds(C, radius, w, origin):
+    """Bounds (lo, hi) on the vectors from each origin to the points of the disc about C facing it
+    (unit normal ±w): the disc reaches radius·sqrt(1 − w_k²) from its centre along axis k."""
+    reach = radius * np.sqrt(np.maximum(1.0 - w * w, 0.0)) * (1 + 1e-9) + 1e-12 * (radius + np.abs(C).max())
+    return C - reach - origin, C + reach - origin
+
+
+def _segment_box(origin, d_lo, d_hi):
+    """Bounds of the segments from each origin to origin + D, D within [d_lo, d_hi] (one group each)."""
+    n = len(origin)
     o = np.ascontiguousarray(origin.T, dtype=np.float32)
     straddles = (d_lo <= 0) & (d_hi >= 0)  # no bound on 1/D along that axis
     with np.errstate(divide="ignore"):
         i_lo = np.where(straddles, -1e30, 1.0 / d_hi).T.astype(np.float32)
         i_hi = np.where(straddles, 1e30, 1.0 / d_lo).T.astype(np.float32)
-    length = np.linalg.norm(np.maximum(np.abs(d_lo), np.abs(d_hi)), axis=1)
-    cones = Bounds(
-        o,
-        o,
-        i_lo,
-        i_hi,
-        np.zeros(n, np.float32),
-        np.ones(n, np.float32),
-        False,
-        np.ascontiguousarray(d_lo.T),
-        np.ascontiguousarray(d_hi.T),
-        length,
-    )
-    group, leaf = _reach(bvh, Packets(None, [cones]))[0]
-    reached = np.bincount(group, minlength=n)
-    few = reached[group] <= FEW_LEAVES  # a cone reaching more is taken to meet something, unchecked
-    near = ~_moving_away(bvh, cones, group[few], leaf[few])
-    return (reached > FEW_LEAVES) | (np.bincount(group[few][near], minlength=n) > 0)
+    return Bounds(o, o, i_lo, i_hi, np.zeros(n, np.float32), np.ones(n, np.float32), False)
+
+
+def _cone_leaves(bvh, cone, box):
+    """(cones, leaves) batches: the leaves reached breadth-first through the boxes each cone's box
+    of segments `box` may enter and whose bounding spheres the cone does not miss."""
+    todo = [(np.arange(len(cone.apex)), np.zeros(len(cone.apex), np.int64))]
+    while todo:
+        c, node = todo.pop()
+        if len(c) > PAIRS:
+            todo += [(c[s : s + PAIRS], node[s : s + PAIRS]) for s in range(PAIRS, len(c), PAIRS)]
+            c, node = c[:PAIRS], node[:PAIRS]
+        lo, hi = bvh.lo[node].astype(float), bvh.hi[node].astype(float)  # (m, 3, WIDTH)
+        child = bvh.child[node]
+        centre = ((lo + hi) / 2).transpose(1, 0, 2)
+        enters = _enters(box, c, bvh.lo[node], bvh.hi[node]) & (child != EMPTY)
+        enters &= ~cone.take(c).misses(centre, np.sqrt(_squared((hi - lo).transpose(1, 0, 2))) / 2)
+        pair, slot = np.nonzero(enters)
+        c, reached = c[pair], child[pair, slot]
+        leaf = reached < 0
+        if leaf.any():
+            yield c[leaf], -1 - reached[leaf]
+        if (~leaf).any():
+            todo.append((c[~leaf], reached[~leaf]))
+
+
+def _cone_near_triangles(bvh, cone, leaf):
+    """(m, LEAF): whether each cone (one per leaf) may meet each triangle of its leaf: not when the
+    apex and the whole disc (n·C − c ± radius·|n × axis|) lie beyond the plane's margin on one side
+    of the triangle's plane n·x = c, nor when the cone misses the triangle's bounding sphere."""
+    plane, margin = bvh.leaf_planes[leaf], bvh.leaf_margin[leaf][:, 0]  # (m, 4, LEAF), (m, LEAF)
+    normal, offset = plane[:, :3], plane[:, 3]
+    side_P = np.einsum("mkl,mk->ml", normal, cone.apex) - offset
+    side_C = np.einsum("mkl,mk->ml", normal, cone.apex + cone.towards) - offset
+    along = np.einsum("mkl,mk->ml", normal, cone.axis)
+    spread = cone.radius * np.sqrt(np.maximum(np.einsum("mkl,mkl->ml", normal, normal) - along * along, 0.0))
+    clear = ((side_P > margin) & (side_C - spread > margin)) | ((side_P < -margin) & (side_C + spread < -margin))
+    corners = bvh.corners[:, bvh.leaf_tris[leaf]]  # (9, m, LEAF): v0, e1, e2
+    v0, e1, e2 = corners[0:3], corners[3:6], corners[6:9]
+    B = v0 + (e1 + e2) / 3
+    rho = np.sqrt(np.max([_squared(B - v0), _squared(B - v0 - e1), _squared(B - v0 - e2)], 0))
+    return ~(clear | cone.misses(B, rho)) & (np.arange(LEAF) < bvh.leaf_size[leaf, None])
+
+
+def _squared(v):
+    """|v|² of vectors by component (3, ...)."""
+    return v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
 
 
 def closest_hits(

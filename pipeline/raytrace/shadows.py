@@ -18,7 +18,7 @@ from ..meshes.normals import unit
 from ..ops import numpy_ops
 from ..raster.geometry import Soup
 from ..scene import Scene
-from .bvh import BVH, all_hits, closest_hits, may_meet
+from .bvh import BVH, all_hits, closest_hits, disc_may_meet
 from .lightview import light_view, shadow_hits
 
 POINTS = 1 << 12  # shaded points whose soft-shadow samples are traced together
@@ -130,21 +130,12 @@ def visibility(
     return out
 
 
-def _disc_bounds(light, P):
-    """Bounds (lo, hi) on the vectors from points P to the points of the light's disc facing each:
-    the disc (radius R, normal w) reaches R·sqrt(1 − w_k²) from its centre along axis k."""
-    C = np.asarray(light.position, float)
-    w = unit(P - C)
-    reach = light.radius * np.sqrt(np.maximum(1.0 - w * w, 0.0)) * (1 + 1e-9) + 1e-12 * (light.radius + np.abs(C).max())
-    return C - reach - P, C + reach - P
-
-
 def _soft_visibility(light, occ, P, xi, max_layers):
     """The mean visibility of the light's disc samples (jittered by xi) from P, the samples of
     POINTS points at a time; no sample is traced from a point whose whole cone of rays to the
-    light's sphere (the disc's bounds) meets no triangle: all its samples see the light."""
+    light's disc provably meets no triangle (`bvh.disc_may_meet`): all its samples see the light."""
     total = np.full((len(P), 3), float(xi.shape[1]))  # the sum of that many 1s
-    shadowed = np.flatnonzero(may_meet(occ.bvh, P, *_disc_bounds(light, P)))
+    shadowed = np.flatnonzero(disc_may_meet(occ.bvh, P, light.position, light.radius))
     P, xi = P[shadowed], xi[:, :, shadowed]
     for s in range(0, len(P), POINTS):
         points = P[s : s + POINTS]
