@@ -3,7 +3,7 @@ VENV := .venv
 LTS := .venv-lts
 PY := $(VENV)/bin/python
 
-.PHONY: demo test test-fast lint bench setup extension clean
+.PHONY: demo test test-fast lint bench setup extension bytecode clean
 
 setup: $(VENV)/.installed $(LTS)/.installed
 
@@ -13,8 +13,14 @@ $(VENV)/.installed: requirements/lock-py313.txt pyproject.toml tools/make-venv
 $(LTS)/.installed: requirements/lock-py311-lts.txt pyproject.toml tools/make-venv
 	tools/make-venv $(LTS) 3.11 requirements/lock-py311-lts.txt
 
-demo: $(VENV)/.installed
+demo: bytecode
 	$(VENV)/bin/ombrage gallery --out out/demo
+
+# The pipeline's bytecode: pip writes none for an editable install, and where PYTHONDONTWRITEBYTECODE
+# is set no process writes it either, so each (the command, every Dask worker) would compile the
+# sources again; compileall writes what is missing or stale (0.1 s when up to date).
+bytecode: $(VENV)/.installed
+	$(PY) -m compileall -q pipeline
 
 # Everything runs twice: bpy 5.3 (Python 3.13, NumPy 2) and the bpy 4.5 LTS compatibility run
 # (Python 3.11, NumPy 1.26, engine id BLENDER_EEVEE_NEXT), extension build and install included.
@@ -34,7 +40,7 @@ test-fast: $(VENV)/.installed
 extension: $(VENV)/.installed
 	$(PY) tools/make_extension.py
 
-bench: $(VENV)/.installed
+bench: bytecode
 	$(PY) benchmarks/raster.py
 	$(PY) benchmarks/uv.py
 	$(PY) benchmarks/texture.py
