@@ -264,3 +264,19 @@ def test_light_view_finds_every_hit_of_rays_to_a_point_light(light):
     inside = (expected > 0) & (expected < length[:, None])
     assert inside.any(1).sum() > 300 and (~inside.any(1)).sum() > 300
     assert sorted(set(zip(ray.tolist(), tri.tolist(), strict=True))) == sorted(zip(*np.nonzero(inside), strict=True))
+
+
+def test_a_thin_cone_to_a_far_disc_keeps_the_tiny_triangle_across_its_axis():
+    """A disc of radius 1e-9 a thousand units away: each point's segment to its centre crosses a
+    triangle of edge 2e-6 half way, so no point may be ruled out (the distance off the axis is
+    taken from a cross product: sqrt(|v|² − h²) loses it there)."""
+    rng = np.random.default_rng(9)
+    C = np.array([0.0, 0.0, 1000.0])
+    P = np.c_[rng.uniform(-50, 50, (200, 2)), rng.uniform(-5, 5, 200)]
+    middle = (P + C) / 2
+    w = (C - P) / np.linalg.norm(C - P, axis=1, keepdims=True)
+    a = np.cross(w, [1.0, 0, 0])
+    a /= np.linalg.norm(a, axis=1, keepdims=True)
+    b = np.cross(w, a)
+    corners = middle[:, None] + 1e-6 * np.stack([a, b - a, -a - b], 1)
+    assert disc_may_meet(build(corners), P, C, 1e-9).all()

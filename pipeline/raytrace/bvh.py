@@ -46,6 +46,7 @@ BLOCK = 1 << 14  # ray-triangle tests made together (temporaries in cache)
 BINS = 16  # candidate planes per axis for the surface-area heuristic
 EPSILON = 1e-12
 EMPTY = np.iinfo(np.int64).min  # an unused child slot
+CONE_MARGIN = 1e-9  # of the coordinates' reach: how far clear of a cone a sphere must lie (rounding)
 
 
 @dataclass
@@ -315,15 +316,10 @@ class Bounds:
     t_lo: np.ndarray  # (N,) and of their segments
     t_hi: np.ndarray
     single: bool = False  # single rays: lower and upper bounds are the same
-    d_lo: np.ndarray | None = None  # (3, N) float64 bounds of the directions, when not unit ones of one octant
-    d_hi: np.ndarray | None = None
-    d_length: np.ndarray | None = None  # (N,) and of their lengths
 
-    def directions(self, group: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Float64 bounds of the directions of groups `group`, (3, m) each, and of their lengths (m,)."""
-        if self.d_lo is None:  # unit directions of one octant: d = 1 / i over the group
-            return (*_widened(1.0 / self.i_hi[:, group], 1.0 / self.i_lo[:, group]), np.ones(len(group)))
-        return self.d_lo[:, group], self.d_hi[:, group], self.d_length[group]
+    def directions(self, group: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Float64 bounds of the unit directions of groups `group` (one octant each: d = 1 / i), (3, m) each."""
+        return _widened(1.0 / self.i_hi[:, group], 1.0 / self.i_lo[:, group])
 
 
 @dataclass
@@ -473,7 +469,7 @@ def _moving_away(bvh, b, group, leaf):
     a distance > 0 (a shadow ray leaving the surface it starts on, say)."""
     plane, margin = bvh.leaf_planes[leaf], bvh.leaf_margin[leaf]  # (m, 4, LEAF), (m, 2, LEAF)
     o_lo, o_hi = _widened(b.o_lo[:, group], b.o_hi[:, group])  # (3, m)
-    d_lo, d_hi, length = b.directions(group)
+    d_lo, d_hi = b.directions(group)
     side, heading = [-plane[:, 3], -plane[:, 3]], [0.0, 0.0]  # [least, most] of n·o − c and of n·d
     for k in range(3):
         n = plane[:, k]
@@ -481,9 +477,8 @@ def _moving_away(bvh, b, group, leaf):
             at_lo, at_hi = n * bounds[0][k, :, None], n * bounds[1][k, :, None]
             out[0] = out[0] + np.minimum(at_lo, at_hi)
             out[1] = out[1] + np.maximum(at_lo, at_hi)
-    turn = margin[:, 1] * length[:, None]  # n·d of a unit direction d: n·D / |D|
-    front = (side[0] > margin[:, 0]) & (heading[0] > turn)
-    back = (side[1] < -margin[:, 0]) & (heading[1] < -turn)
+    front = (side[0] > margin[:, 0]) & (heading[0] > margin[:, 1])
+    back = (side[1] < -margin[:, 0]) & (heading[1] < -margin[:, 1])
     slot = np.arange(LEAF)
     return ((front | back) | (slot >= bvh.leaf_size[leaf, None])).all(1)
 
@@ -603,7 +598,8 @@ def _prepare(origin, direction, grouped):
 
 def disc_may_meet(bvh: BVH, origin: np.ndarray, centre: ArrayLike, radius: float) -> np.ndarray:
     """Whether any segment from a point `origin` (n, 3) to a point of the disc of `radius` about
-    `centre` facing it (the cone of shadow rays towards an extended light) may meet a triangle.
+    `centre` facing it (the cone of shadow rays towards an extended light, course §10.2) may meet a
+    triangle.
     The cones descend the tree into the boxes that both their box of segments may enter (the same
     interval tests as a packet's) and their cone does not pass clear of (the boxes' bounding
     spheres); then each triangle of the leaves reached is left out when the cone lies wholly on one
@@ -612,7 +608,7 @@ def disc_may_meet(bvh: BVH, origin: np.ndarray, centre: ArrayLike, radius: float
     if not n or not len(bvh.leaf_tris):
         return np.zeros(n, bool)
     C = np.asarray(centre, float)
-    cone = Cone(origin, C - origin, radius, 1e-9 * (np.abs(C).max() + np.abs(origin).max() + radius))
+    cone = _Cone(origin, C - origin, radius, CONE_MARGIN * (np.abs(C).max() + np.abs(origin).max() + radius))
     meets = np.zeros(n, bool)
     for c, leaf in _cone_leaves(bvh, cone, _segment_box(origin, *_disc_bounds(C, radius, cone.axis, origin))):
         meets[c[_cone_near_triangles(bvh, cone.take(c), leaf).any(1)]] = True
@@ -620,7 +616,7 @@ def disc_may_meet(bvh: BVH, origin: np.ndarray, centre: ArrayLike, radius: float
 
 
 @dataclass
-class Cone:
+class _Cone:
     """The segments from each apex P (n, 3) to the points of a disc of `radius` facing it, its centre
     at P + axis·length."""
 
@@ -633,8 +629,9 @@ class Cone:
         self.length = np.linalg.norm(self.towards, axis=1)
         self.axis = self.towards / self.length[:, None]
 
-    def take(self, at: np.ndarray) -> "Cone":
-        return Cone(self.apex[at], self.towards[at], self.radius, self.margin)
+    def take(self, at: np.ndarray) -> "_Cone":
+        """The cones `at`."""
+        return _Cone(self.apex[at], self.towards[at], self.radius, self.margin)
 
     def misses(self, centre: np.ndarray, rho: np.ndarray) -> np.ndarray:
         """Whether spheres (centres (3, m, k), radii (m, k), k per cone) lie clear of the cones: at
@@ -642,8 +639,9 @@ class Cone:
         tan α = radius / length) or the ends (h < −ρ, h > length + ρ)."""
         rho = rho + self.margin
         v = centre - self.apex.T[:, :, None]
-        h = np.einsum("kml,km->ml", v, self.axis.T)
-        d = np.sqrt(np.maximum(_squared(v) - h * h, 0.0))
+        axis = self.axis.T[:, :, None]
+        h = (v * axis).sum(0)
+        d = np.sqrt(_squared(_cross(v, axis)))  # not sqrt(|v|² − h²), which loses d near the axis
         length = self.length[:, None]
         return (d * length - h * self.radius > rho * np.hypot(length, self.radius)) | (h < -rho) | (h > length + rho)
 
@@ -697,8 +695,7 @@ def _cone_near_triangles(bvh, cone, leaf):
     normal, offset = plane[:, :3], plane[:, 3]
     side_P = np.einsum("mkl,mk->ml", normal, cone.apex) - offset
     side_C = np.einsum("mkl,mk->ml", normal, cone.apex + cone.towards) - offset
-    along = np.einsum("mkl,mk->ml", normal, cone.axis)
-    spread = cone.radius * np.sqrt(np.maximum(np.einsum("mkl,mkl->ml", normal, normal) - along * along, 0.0))
+    spread = cone.radius * np.sqrt(_squared(_cross(normal.transpose(1, 0, 2), cone.axis.T[:, :, None])))
     clear = ((side_P > margin) & (side_C - spread > margin)) | ((side_P < -margin) & (side_C + spread < -margin))
     corners = bvh.corners[:, bvh.leaf_tris[leaf]]  # (9, m, LEAF): v0, e1, e2
     v0, e1, e2 = corners[0:3], corners[3:6], corners[6:9]
@@ -710,6 +707,11 @@ def _cone_near_triangles(bvh, cone, leaf):
 def _squared(v):
     """|v|² of vectors by component (3, ...)."""
     return v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
+
+
+def _cross(a, b):
+    """a × b of vectors by component (3, ...), broadcast."""
+    return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
 def closest_hits(
