@@ -454,7 +454,8 @@ def test_blenders_lighting_stays_for_what_takes_it():
 def test_cycles_and_eevee_of_one_build_are_those_of_their_own_builds(monkeypatch):
     """A batch worker builds a scene once for Cycles and EEVEE (`render_jobs`): each image is equal to
     the bit to the one a build of its own gives (`render_job`), in either order; the second engine
-    spends nothing on building; after a failed render the next engine builds the scene anew."""
+    spends nothing on building; a scene built in between, or a failed render, has the next engine
+    build its scene anew."""
     from ombrage.pipeline.batch import work
     from ombrage.pipeline.batch.jobs import Job
 
@@ -469,6 +470,11 @@ def test_cycles_and_eevee_of_one_build_are_those_of_their_own_builds(monkeypatch
             assert result["error"] is None
             assert np.array_equal(result["image"], alone[job.engine]["image"])
         assert results[0]["build_seconds"] > 0.05 > results[1]["build_seconds"]
+    # another scene built in between frees the first (one Blender file): it is built again
+    other = Job(str(COURSE / "02-diffuse.toml"), "cycles", "02", size=(64, 48))
+    results = work.render_jobs((cycles, other, eevee))
+    assert [r["error"] for r in results] == [None] * 3
+    assert np.array_equal(results[2]["image"], alone["eevee"]["image"]) and results[2]["build_seconds"] > 0.05
     from ombrage.pipeline.blender import render as blender_render
 
     render_image, calls = blender_render.render_image, []

@@ -76,6 +76,36 @@ def test_compare_exit_1_beyond_threshold_and_engine_failing_in_worker(tmp_path):
     assert "simulated" in (tmp_path / "b" / "report.html").read_text()
 
 
+def test_a_task_that_kills_its_workers_is_retried_job_by_job(tmp_path):
+    """Cycles and EEVEE of a scene are one task; when it keeps killing its workers (a Blender that
+    exits as it starts), each of its jobs is tried alone and reported lost on its own, and the
+    scene's NumPy render arrives all the same."""
+    fake = tmp_path / "dying"
+    fake.mkdir()
+    (fake / "bpy.py").write_text("import os\nos._exit(3)\n")
+    scene = sphere_recipe(tmp_path / "sphere.toml")
+    run = ombrage(
+        "compare",
+        scene,
+        "--engines",
+        "numpy,cycles,eevee",
+        "--out",
+        tmp_path / "out",
+        env={
+            "PYTHONPATH": f"{fake}{os.pathsep}{os.environ.get('PYTHONPATH', '')}",
+            "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "0",
+        },
+    )
+    assert run.returncode == 1, run.stderr
+    engines = json.loads((tmp_path / "out" / "metrics.json").read_text())["scenes"][0]["engines"]
+    assert engines["numpy"]["error"] is None
+    for engine in ("cycles", "eevee"):
+        assert engines[engine]["error"].startswith("lost its worker"), engines[engine]
+        # tried alone: Dask's key names this job only
+        assert f"'sphere.{engine}-" in engines[engine]["error"] and "+" not in engines[engine]["error"]
+    assert (tmp_path / "out" / "images" / "sphere.numpy.exr").is_file()
+
+
 def test_sweep_contact_sheet_and_failing_variant(tmp_path):
     scene = sphere_recipe(tmp_path / "sphere.toml")
     run = ombrage(

@@ -44,6 +44,11 @@ class Job:
     def stem(self) -> str:
         return f"{self.name}.{self.engine}"
 
+    @property
+    def scene(self) -> tuple:
+        """What the job renders, the engine aside: its recipe, overrides and size."""
+        return self.recipe, repr(self.overrides), self.size
+
 
 def _files(data, base):
     """Digest of every file a string value of the recipe names (images, meshes)."""

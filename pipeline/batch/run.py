@@ -17,7 +17,6 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..errors import INPUT_ERRORS
 from ..files import write_text
 from ..imageio import write_exr, write_png
 from ..recipe import RecipeError, load_recipe, read_recipe
@@ -64,9 +63,9 @@ def _store(out, job, digest, result):
 
 def tasks(jobs: Sequence[Job]) -> list[tuple[Job, ...]]:
     """The jobs as worker tasks, each task's jobs sharing work in one worker: the Blender engines of
-    one scene (same recipe, overrides, size and name), which build it once; the NumPy renders of
-    one radiosity solution (the same box seen by several figures or cameras), which solve it once.
-    Any other job is a task of its own."""
+    one scene (`Job.scene`: recipe, overrides, size), which build it once; the NumPy renders of one
+    radiosity solution (the same box seen by several figures or cameras), which solve it once, one
+    after the other. Any other job is a task of its own."""
     grouped = {}
     for job in jobs:
         grouped.setdefault(_shared_work(job) or job, []).append(job)
@@ -76,14 +75,14 @@ def tasks(jobs: Sequence[Job]) -> list[tuple[Job, ...]]:
 def _shared_work(job):
     """The key of the work `job` can share with others, or None."""
     if job.engine != "numpy":
-        return ("build", job.recipe, repr(job.overrides), job.size, job.name, job.log_dir)
+        return ("build", job.scene)
     try:
         if read_recipe(job.recipe, job.overrides).get("render", {}).get("method") != "radiosity":
             return None
         from ..radiosity.display import solution_key
 
-        return ("solve", solution_key(load_recipe(job.recipe, size=job.size, overrides=job.overrides)), job.log_dir)
-    except INPUT_ERRORS:  # the job reports it when it runs
+        return ("solve", solution_key(load_recipe(job.recipe, size=job.size, overrides=job.overrides)))
+    except Exception:  # whatever it is, the job reports it when it runs
         return None
 
 
@@ -155,17 +154,25 @@ def run(
         if not todo:
             return records, interrupted
         with client(n_jobs, scheduler) as c:
-            futures = {
-                c.submit(render_jobs, task, key="+".join(f"{j.stem}-{digests[j][:12]}" for j in task), pure=False): task
-                for task in tasks(todo)
-            }
+
+            def submit(task):
+                key = "+".join(f"{j.stem}-{digests[j][:12]}" for j in task)
+                return c.submit(render_jobs, task, key=key, pure=False)
+
+            futures = {submit(task): task for task in tasks(todo)}
+            arriving = as_completed(futures)
             try:
-                for future in as_completed(futures):
-                    task = futures[future]
+                for future in arriving:
+                    task = futures.pop(future)
                     try:
                         results = future.result()
                     except Exception as e:  # the task's workers kept dying (KilledWorker)
-                        results = [failed(f"lost its worker: {e}", "engine") for _ in task]
+                        if len(task) > 1:  # which job killed them? each goes on alone
+                            for job in task:
+                                futures[alone := submit((job,))] = (job,)
+                                arriving.add(alone)
+                            continue
+                        results = [failed(f"lost its worker: {e}", "engine")]
                     for job, result in zip(task, results, strict=True):
                         keep(job, _store(out, job, digests[job], result))
                         bar.set_postfix_str(job.stem)

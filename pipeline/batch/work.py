@@ -46,12 +46,14 @@ class _Scene:
         self.job, self.model, self.bscene = job, None, None
 
     def loaded(self):
+        """The scene model, loaded the first time."""
         if self.model is None:
             job = self.job
             self.model = load_recipe(job.recipe, size=job.size, overrides=job.overrides)
         return self.model
 
     def built(self):
+        """The Blender scene, built the first time (in a new Blender file)."""
         if self.bscene is None:
             from ..blender.session import built_scene
 
@@ -83,12 +85,18 @@ def _image(job, scene):
 
 
 def render_jobs(jobs: Sequence[Job]) -> list[dict]:
-    """`render_job` of each of `jobs`, one after the other in this process: each scene (recipe,
-    overrides, size) loaded once and built once for all its Blender engines; a radiosity solution
-    solved once for all the scenes that share it (`display.solution_of`)."""
+    """`render_job` of each of `jobs`, one after the other in this process: each scene (`Job.scene`)
+    loaded once and built once for its Blender engines in a row; a radiosity solution solved once
+    for all the scenes that share it (`display.solution_of`)."""
     keep_freed_memory()  # as `ombrage render` does: a worker renders frame after frame
-    scenes = {}
-    return [_result(job, scenes.setdefault((job.recipe, repr(job.overrides), job.size), _Scene(job))) for job in jobs]
+    scenes, results = {}, []
+    for job in jobs:
+        scene = scenes.setdefault(job.scene, _Scene(job))
+        if job.engine != "numpy":  # one Blender file at a time: building a scene frees the others
+            for other in scenes.values():
+                other.bscene = other.bscene if other is scene else None
+        results.append(_result(job, scene))
+    return results
 
 
 def render_job(job: Job) -> dict:
@@ -99,6 +107,7 @@ def render_job(job: Job) -> dict:
 
 
 def _result(job, scene):
+    """`render_job`'s result for `job`, rendered from `scene`."""
     _quiet(job.log_dir, job.stem)
     result = {**failed(None, None), "worker": f"{os.uname().nodename}:{os.getpid()}"}
     try:
