@@ -107,20 +107,23 @@ def screen_planes(clip: np.ndarray, width: int, height: int) -> np.ndarray:
     return np.stack([np.stack(_plane(x, y, i, inv_area), -1) for i in range(3)], 1)
 
 
-def _min3(a):
+def corner_min(a: np.ndarray) -> np.ndarray:
+    """The least of each triangle's three corners, a (T, 3, ...): whole-array minimums, which NumPy
+    runs several times faster than a reduction along the short axis 1."""
     return np.minimum(np.minimum(a[:, 0], a[:, 1]), a[:, 2])
 
 
-def _max3(a):
+def corner_max(a: np.ndarray) -> np.ndarray:
+    """The greatest of each triangle's three corners, as `corner_min`."""
     return np.maximum(np.maximum(a[:, 0], a[:, 1]), a[:, 2])
 
 
 def _bbox(X, Y, width, height, margin=0):
     h = SUBPIXEL // 2
-    i0 = np.clip(-((h - _min3(X) + margin) // SUBPIXEL), 0, width)
-    i1 = np.clip((_max3(X) + margin - h) // SUBPIXEL, -1, width - 1)
-    j0 = np.clip(-((h - _min3(Y) + margin) // SUBPIXEL), 0, height)
-    j1 = np.clip((_max3(Y) + margin - h) // SUBPIXEL, -1, height - 1)
+    i0 = np.clip(-((h - corner_min(X) + margin) // SUBPIXEL), 0, width)
+    i1 = np.clip((corner_max(X) + margin - h) // SUBPIXEL, -1, width - 1)
+    j0 = np.clip(-((h - corner_min(Y) + margin) // SUBPIXEL), 0, height)
+    j1 = np.clip((corner_max(Y) + margin - h) // SUBPIXEL, -1, height - 1)
     return i0, j0, np.maximum(i1 - i0 + 1, 0), np.maximum(j1 - j0 + 1, 0)
 
 

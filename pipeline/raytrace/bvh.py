@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..ranges import ranges
+from ..raster.rasterize import corner_max, corner_min
 from .dense import DENSE, Planes, dense_hits, triangle_planes
 
 LEAF = 4
@@ -123,7 +124,8 @@ def _binary(corners):
     """The binary tree, split by the surface-area heuristic: (start, count, left, depth) per node
     and the triangle order (each node's triangles consecutive)."""
     T = len(corners)
-    centroid, tri_lo, tri_hi = corners.mean(1), corners.min(1), corners.max(1)
+    centroid = (corners[:, 0] + corners[:, 1] + corners[:, 2]) / 3  # as corners.mean(1) sums them, in order
+    tri_lo, tri_hi = corner_min(corners), corner_max(corners)
     order = np.arange(T)
     start, count, left, depth = np.zeros(1, int), np.array([T]), np.full(1, -1), np.zeros(1, int)
     todo = np.flatnonzero(count > LEAF)
@@ -150,8 +152,8 @@ def _boxes(sorted_corners, start, count, left, depth):
     lo, hi = np.empty((len(start), 3)), np.empty((len(start), 3))
     leaves = np.flatnonzero(left < 0)
     leaves = leaves[np.argsort(start[leaves])]
-    lo[leaves] = np.minimum.reduceat(sorted_corners.min(1), start[leaves])
-    hi[leaves] = np.maximum.reduceat(sorted_corners.max(1), start[leaves])
+    lo[leaves] = np.minimum.reduceat(corner_min(sorted_corners), start[leaves])
+    hi[leaves] = np.maximum.reduceat(corner_max(sorted_corners), start[leaves])
     for level in range(depth.max(), -1, -1):
         inner = np.flatnonzero((depth == level) & (left >= 0))
         lo[inner] = np.minimum(lo[left[inner]], lo[left[inner] + 1])
