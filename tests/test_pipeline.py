@@ -48,6 +48,13 @@ def test_compare_numpy_cycles_report_and_skip(tmp_path):
     )
 
 
+def _fake_bpy(folder, source):
+    """The environment of an `ombrage` process whose workers import, as bpy, a module of `source`."""
+    folder.mkdir()
+    (folder / "bpy.py").write_text(source)
+    return {"PYTHONPATH": f"{folder}{os.pathsep}{os.environ.get('PYTHONPATH', '')}"}
+
+
 @bpy_marker
 def test_compare_exit_1_beyond_threshold_and_engine_failing_in_worker(tmp_path):
     pytest.importorskip("bpy")
@@ -57,19 +64,9 @@ def test_compare_exit_1_beyond_threshold_and_engine_failing_in_worker(tmp_path):
     assert run.returncode == 1 and "BEYOND THRESHOLD" in run.stdout
     assert json.loads((tmp_path / "a" / "metrics.json").read_text())["scenes"][0]["status"] == "fail"
     # a Blender that cannot start in the workers: NumPy still renders, the failure is reported
-    fake = tmp_path / "broken"
-    fake.mkdir()
-    (fake / "bpy.py").write_text("raise ImportError('simulated: this Blender cannot start')\n")
     scene = sphere_recipe(tmp_path / "sphere.toml")
-    run = ombrage(
-        "compare",
-        scene,
-        "--engines",
-        "numpy,cycles",
-        "--out",
-        tmp_path / "b",
-        env={"PYTHONPATH": f"{fake}{os.pathsep}{os.environ.get('PYTHONPATH', '')}"},
-    )
+    env = _fake_bpy(tmp_path / "broken", "raise ImportError('simulated: this Blender cannot start')\n")
+    run = ombrage("compare", scene, "--engines", "numpy,cycles", "--out", tmp_path / "b", env=env)
     assert run.returncode == 1, run.stderr
     assert "cycles failed: ImportError: simulated: this Blender cannot start" in run.stdout
     assert (tmp_path / "b" / "images" / "sphere.numpy.exr").is_file()
@@ -80,22 +77,12 @@ def test_a_task_that_kills_its_workers_is_retried_job_by_job(tmp_path):
     """Cycles and EEVEE of a scene are one task; when it keeps killing its workers (a Blender that
     exits as it starts), each of its jobs is tried alone and reported lost on its own, and the
     scene's NumPy render arrives all the same."""
-    fake = tmp_path / "dying"
-    fake.mkdir()
-    (fake / "bpy.py").write_text("import os\nos._exit(3)\n")
     scene = sphere_recipe(tmp_path / "sphere.toml")
-    run = ombrage(
-        "compare",
-        scene,
-        "--engines",
-        "numpy,cycles,eevee",
-        "--out",
-        tmp_path / "out",
-        env={
-            "PYTHONPATH": f"{fake}{os.pathsep}{os.environ.get('PYTHONPATH', '')}",
-            "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "0",
-        },
-    )
+    env = {
+        **_fake_bpy(tmp_path / "dying", "import os\nos._exit(3)\n"),
+        "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "0",
+    }
+    run = ombrage("compare", scene, "--engines", "numpy,cycles,eevee", "--out", tmp_path / "out", env=env)
     assert run.returncode == 1, run.stderr
     engines = json.loads((tmp_path / "out" / "metrics.json").read_text())["scenes"][0]["engines"]
     assert engines["numpy"]["error"] is None

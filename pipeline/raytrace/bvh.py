@@ -258,6 +258,16 @@ def _dot(a, b):
     return (a[0] * b[0] + a[2] * b[2]) + a[1] * b[1]
 
 
+def _cross(a, b):
+    """a × b by components (3, ...), broadcast."""
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _squared(v):
+    """|v|² by components, summed as `_dot` sums."""
+    return _dot(v, v)
+
+
 def _block_hits(bvh, tri, o, d):
     """Möller–Trumbore for rays (n, 3) against blocks of triangles (k, n), −1 for none (slot-major,
     so that every operation runs along the n rays): distance (inf on a miss) and barycentrics u, v,
@@ -265,13 +275,13 @@ def _block_hits(bvh, tri, o, d):
     c = bvh.corners[:, np.maximum(tri, 0)]
     v0, e1, e2 = c[0:3], c[3:6], c[6:9]
     o, d = o.T, d.T
-    p = (d[1] * e2[2] - d[2] * e2[1], d[2] * e2[0] - d[0] * e2[2], d[0] * e2[1] - d[1] * e2[0])
+    p = _cross(d, e2)
     det = _dot(e1, p)
     ok = (np.abs(det) > EPSILON) & (tri >= 0)
     inv = 1.0 / np.where(ok, det, 1.0)
     s = (o[0] - v0[0], o[1] - v0[1], o[2] - v0[2])
     u = _dot(s, p) * inv
-    q = (s[1] * e1[2] - s[2] * e1[1], s[2] * e1[0] - s[0] * e1[2], s[0] * e1[1] - s[1] * e1[0])
+    q = _cross(s, e1)
     v = _dot(d, q) * inv
     t = _dot(e2, q) * inv
     hit = ok & (u >= 0) & (v >= 0) & (u + v <= 1)
@@ -642,7 +652,7 @@ class _Cone:
         rho = rho + self.margin
         v = centre - self.apex.T[:, :, None]
         axis = self.axis.T[:, :, None]
-        h = (v * axis).sum(0)
+        h = _dot(v, axis)
         d = np.sqrt(_squared(_cross(v, axis)))  # not sqrt(|v|² − h²), which loses d near the axis
         length = self.length[:, None]
         return (d * length - h * self.radius > rho * np.hypot(length, self.radius)) | (h < -rho) | (h > length + rho)
@@ -675,11 +685,11 @@ def _cone_leaves(bvh, cone, box):
         if len(c) > PAIRS:
             todo += [(c[s : s + PAIRS], node[s : s + PAIRS]) for s in range(PAIRS, len(c), PAIRS)]
             c, node = c[:PAIRS], node[:PAIRS]
-        lo, hi = bvh.lo[node].astype(float), bvh.hi[node].astype(float)  # (m, 3, WIDTH)
+        lo32, hi32 = bvh.lo[node], bvh.hi[node]  # (m, 3, WIDTH)
         child = bvh.child[node]
-        centre = ((lo + hi) / 2).transpose(1, 0, 2)
-        enters = _enters(box, c, bvh.lo[node], bvh.hi[node]) & (child != EMPTY)
-        enters &= ~cone.take(c).misses(centre, np.sqrt(_squared((hi - lo).transpose(1, 0, 2))) / 2)
+        enters = _enters(box, c, lo32, hi32) & (child != EMPTY)
+        lo, hi = lo32.astype(float).transpose(1, 0, 2), hi32.astype(float).transpose(1, 0, 2)
+        enters &= ~cone.take(c).misses((lo + hi) / 2, np.sqrt(_squared(hi - lo)) / 2)
         pair, slot = np.nonzero(enters)
         c, reached = c[pair], child[pair, slot]
         leaf = reached < 0
@@ -704,16 +714,6 @@ def _cone_near_triangles(bvh, cone, leaf):
     B = v0 + (e1 + e2) / 3
     rho = np.sqrt(np.max([_squared(B - v0), _squared(B - v0 - e1), _squared(B - v0 - e2)], 0))
     return ~(clear | cone.misses(B, rho)) & (np.arange(LEAF) < bvh.leaf_size[leaf, None])
-
-
-def _squared(v):
-    """|v|² of vectors by component (3, ...)."""
-    return v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
-
-
-def _cross(a, b):
-    """a × b of vectors by component (3, ...), broadcast."""
-    return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
 def closest_hits(
