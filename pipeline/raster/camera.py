@@ -25,12 +25,13 @@ def to_camera(camera: Camera, points: np.ndarray) -> np.ndarray:
 
 
 def to_clip(camera: Camera, width: int, height: int, points: np.ndarray) -> np.ndarray:
-    """(N, 4) clip coordinates of world points."""
+    """(N, 4) clip coordinates of world points, stored coordinate by coordinate (each column
+    contiguous: the rasterizer gathers them one at a time, and np.take copies a strided source)."""
     sx, sy, cx, cy = frustum(camera, width, height)
     v = to_camera(camera, points)
     d = -v[:, 2]
     w = d if camera.projection == "perspective" else np.ones_like(d)
-    return np.stack([(v[:, 0] - cx * w) / sx, (v[:, 1] - cy * w) / sy, d, w], axis=1)
+    return np.stack([(v[:, 0] - cx * w) / sx, (v[:, 1] - cy * w) / sy, d, w]).T
 
 
 def view_vectors(camera: Camera, points: np.ndarray) -> np.ndarray:

@@ -1,5 +1,6 @@
 """Coverage: which pixel centres each triangle covers, with exact integer edge functions.
-Fragments come in no particular order (the z-buffer breaks ties by triangle, not by arrival).
+Fragments come block of triangles after block, in no particular order within one (the image's
+and the hemicube's z-buffers break ties by triangle, not by arrival).
 
 Screen positions are snapped to 1/4096 pixel and edge functions evaluated in int64, so two
 triangles sharing an edge agree exactly on it; a centre on the edge belongs to the one triangle
@@ -17,6 +18,10 @@ from ..ranges import ranges
 
 SUBPIXEL = 4096  # 1/4096 pixel: positions snap by at most 1/8192 pixel
 CANDIDATES_PER_CHUNK = 1 << 20  # bounds memory and keeps temporaries in cache-friendly sizes
+# Triangles set up at once: their per-triangle temporaries (about forty arrays) stay in the cache,
+# and the memory of one block serves the next (fresh memory costs a page fault per 4 KiB on its
+# first touch, which dominated a first frame of 1M triangles).
+TRIANGLES_PER_BLOCK = 1 << 16
 
 
 @dataclass
@@ -27,30 +32,39 @@ class Fragments:
     depth: np.ndarray  # (n,) view depth, perspective-correct
 
 
-def _setup(clip, width, height, shared, margin=0):
-    """The triangles that cover a pixel centre's bounding box (`live`, a non-zero area): their
-    snapped screen corners oriented counter-clockwise on screen, by corner (3 arrays each), whether
-    that reordered them, the barycentric planes of their first two corners (from the exact
-    positions) and their bounding boxes of pixel centres. The others are dropped before any
-    per-triangle work. With a `margin` (1/SUBPIXEL pixels), boxes grow by it and triangles of no
-    area are kept (`covering`)."""
+def _vertex_screen(clip, shared, width, height):
+    """((x, y, X, Y) per vertex: exact and snapped screen positions, clip-space vertices, vertex
+    index (n, 3)) of the triangles: the mesh's vertices when `shared`, else each clipped
+    triangle's own corners as vertices of their own."""
     if shared is None:
-        x, y = _screen(clip, width, height)
-        X, Y = _snapped(x), _snapped(y)
-    else:  # per vertex, then at the corners (those of live triangles only, for the exact positions)
+        clip_vertices, vertex_index = clip.reshape(-1, 4), np.arange(3 * len(clip)).reshape(-1, 3)
+    else:
         clip_vertices, vertex_index = shared
-        x, y = _screen(clip_vertices, width, height)
-        vertex_X, vertex_Y = _snapped(x), _snapped(y)
-        X, Y = np.take(vertex_X, vertex_index), np.take(vertex_Y, vertex_index)
+    x, y = _screen(clip_vertices, width, height)
+    return (x, y, _snapped(x), _snapped(y)), clip_vertices, vertex_index
+
+
+def _blocks(n):
+    """Slices of TRIANGLES_PER_BLOCK triangles out of n."""
+    return [slice(start, min(n, start + TRIANGLES_PER_BLOCK)) for start in range(0, n, TRIANGLES_PER_BLOCK)]
+
+
+def _setup(screen, vertex_index, width, height, margin=0):
+    """The triangles (vertex index (n, 3) into `screen`'s per-vertex positions) that cover a pixel
+    centre's bounding box (`live`, a non-zero area): their snapped screen corners oriented
+    counter-clockwise on screen, by corner (3 arrays each), whether that reordered them, the
+    barycentric planes of their first two corners (from the exact positions) and their bounding
+    boxes of pixel centres. The others are dropped before any per-triangle work. With a `margin`
+    (1/SUBPIXEL pixels), boxes grow by it and triangles of no area are kept (`covering`)."""
+    x, y, vertex_X, vertex_Y = screen
+    X, Y = np.take(vertex_X, vertex_index), np.take(vertex_Y, vertex_index)
     i0, j0, nx, ny = _bbox(X, Y, width, height, margin)
     area = (X[:, 1] - X[:, 0]) * (Y[:, 2] - Y[:, 0]) - (X[:, 2] - X[:, 0]) * (Y[:, 1] - Y[:, 0])
     live = np.flatnonzero(((area != 0) | (margin > 0)) & (nx > 0) & (ny > 0))
     flip = area[live] < 0
-    if shared is None:
-        X, Y, x, y = (_oriented(np.take(a, live, axis=0), flip) for a in (X, Y, x, y))
-    else:  # the vertex indices oriented, then each coordinate gathered once
-        corners = _oriented(np.take(vertex_index, live, axis=0), flip)
-        X, Y, x, y = ([np.take(a, c) for c in corners] for a in (vertex_X, vertex_Y, x, y))
+    # the vertex indices oriented, then each coordinate gathered once
+    corners = _oriented(np.take(vertex_index, live, axis=0), flip)
+    X, Y, x, y = ([np.take(a, c) for c in corners] for a in (vertex_X, vertex_Y, x, y))
     inv_area = _inverse_area(x, y)
     planes = [_plane(x, y, corner, inv_area) for corner in (0, 1)]
     return live, X, Y, flip, planes, (i0[live], j0[live], nx[live], ny[live])
@@ -208,14 +222,23 @@ def covering(
     screen projection, whatever the fill rule: every triangle a ray through that centre can meet,
     for margins beyond the snapping (1/8192 pixel) and the rounding of the ray's own arithmetic."""
     m = int(np.ceil(margin * SUBPIXEL))
-    live, X, Y, flip, planes, (i0, j0, nx, ny) = _setup(clip, width, height, shared, m)
+    screen, _, vertex_index = _vertex_screen(clip, shared, width, height)
+    parts = [_block_covering(screen, vertex_index, block, width, height, m) for block in _blocks(len(vertex_index))]
+    if not parts:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    return tuple(np.concatenate(c) for c in zip(*parts, strict=True))
+
+
+def _block_covering(screen, vertex_index, block, width, height, margin):
+    """`covering` of the triangles `block` (a slice of vertex_index)."""
+    live, X, Y, flip, planes, (i0, j0, nx, ny) = _setup(screen, vertex_index[block], width, height, margin)
     degenerate = ((X[1] - X[0]) * (Y[2] - Y[0]) - (X[2] - X[0]) * (Y[1] - Y[0])) == 0
-    e0, sa, sb = _edges(X, Y, i0, j0, m, degenerate)
+    e0, sa, sb = _edges(X, Y, i0, j0, margin, degenerate)
     covered = [_covered(sel, nx, ny, e0, sa, sb) for sel in _chunks(nx * ny) if len(sel)]
     if not covered:
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
     t, dx, dy = (np.concatenate(c) for c in zip(*covered, strict=True))
-    return (j0[t] + dy) * width + i0[t] + dx, live[t]
+    return (j0[t] + dy) * width + i0[t] + dx, live[t] + block.start
 
 
 def rasterize(
@@ -224,7 +247,19 @@ def rasterize(
     """Fragments of (n, 3, 4) clip-space triangles (after clipping: every w > 0); `shared`:
     (clip-space vertices, vertex index (n, 3)) when the triangles are the mesh's, unclipped, so
     that screen positions are computed once per vertex (then `clip` is not read and may be None)."""
-    live, X, Y, flip, planes, (i0, j0, nx, ny) = _setup(clip, width, height, shared)
+    screen, clip_vertices, vertex_index = _vertex_screen(clip, shared, width, height)
+    parts = [
+        _block_fragments(screen, clip_vertices, vertex_index, block, width, height)
+        for block in _blocks(len(vertex_index))
+    ]
+    if not parts:
+        return Fragments(np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros(0))
+    return Fragments(*(np.concatenate(c) for c in zip(*parts, strict=True)))
+
+
+def _block_fragments(screen, clip_vertices, vertex_index, block, width, height):
+    """(pixel, triangle, barycentrics, depth) of the fragments of the triangles `block`."""
+    live, X, Y, flip, planes, (i0, j0, nx, ny) = _setup(screen, vertex_index[block], width, height)
     e0, sa, sb = _edges(X, Y, i0, j0)
     small = np.flatnonzero((nx <= 2) & (ny <= 2))
     covered = [
@@ -234,15 +269,14 @@ def rasterize(
     covered += [_covered(rest[sel], nx, ny, e0, sa, sb) for sel in _chunks((nx * ny)[rest]) if len(sel)]
     parts = [_fragments(*c, i0, j0, planes, width) for c in covered if len(c[0])]
     if not parts:
-        empty = np.zeros(0, np.int64)
-        return Fragments(empty, empty, np.zeros((0, 3)), np.zeros(0))
+        return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros(0)
     t, pixel = (np.concatenate(p) for p in list(zip(*parts, strict=True))[:2])
     lam0, lam1, lam2 = (np.concatenate(c) for c in zip(*(p[2] for p in parts), strict=True))
     # Undo the on-screen reordering so lam refers to the triangle's own corners.
     swapped = flip[t]
     lam = np.stack([lam0, np.where(swapped, lam2, lam1), np.where(swapped, lam1, lam2)], 1)
-    tri = live[t]
-    d, w = corner_coordinates(clip, shared, tri, (2, 3))
+    tri = live[t] + block.start
+    d, w = corner_coordinates(None, (clip_vertices, vertex_index), tri, (2, 3))
     inv_w = 1.0 / w
     depth = np.einsum("ij,ij->i", lam, d * inv_w) / np.einsum("ij,ij->i", lam, inv_w)
-    return Fragments(pixel, tri, lam, depth)
+    return pixel, tri, lam, depth
