@@ -64,7 +64,7 @@ def test_cornell_box_radiosity_matches_cycles_surface_by_surface(cycles_cornell,
     # the short block's side facing the green wall (+x) greener than red, in both images
     g = gbuffer(model, SIZE, SIZE)
     normal = np.zeros((SIZE * SIZE, 3))
-    normal[g.hit] = g.soup.facet_normals[g.tri]
+    normal[g.hit] = g.soup.facet_normals_of(g.tri)
     normal = normal.reshape(SIZE, SIZE, 3)
     tall, short = ids == names.index("tall_block"), ids == names.index("short_block")
     for image in (ours, reference):

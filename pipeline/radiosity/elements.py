@@ -212,9 +212,9 @@ def scene_elements(scene: Scene, settings: Radiosity) -> Elements:
     bary = np.einsum("nij,njk->nik", fine.bary[by_patch], patch_mesh.bary[patch])
     origin = patch_mesh.origin[patch]
     corners = fine.positions[triangles]
-    normal, area, centroid = _triangle_frames(corners, soup.geometric[origin])
+    normal, area, centroid = _triangle_frames(corners, soup.geometric_of(origin))
     patch_corners = patch_mesh.positions[patch_mesh.triangles]
-    patches = Patches(patch_corners, *_triangle_frames(patch_corners, soup.geometric[patch_mesh.origin]))
+    patches = Patches(patch_corners, *_triangle_frames(patch_corners, soup.geometric_of(patch_mesh.origin)))
     reflectance, emission = _materials(soup, origin, bary)
     return Elements(
         corners,

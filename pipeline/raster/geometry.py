@@ -14,15 +14,28 @@ from .. import models
 from ..meshes.normals import facet_centroids, facet_normals, triangle_cross, unit, vertex_normals
 from ..meshes.tangents import corner_tangents
 from ..ops import numpy_ops
-from ..scene import SHADING_MODES, Scene, TextureMap
+from ..scene import SHADING_MODES, Camera, Scene, TextureMap
 from ..texture.displace import displaced
 
 
 @dataclass
 class Soup:
-    positions: np.ndarray  # (T, 3, 3) world-space corners
-    corner_normals: np.ndarray  # (T, 3, 3) unit, facing the viewer
-    facet_normals: np.ndarray  # (T, 3) unit, facing the viewer
+    """The scene's triangles T. What is per corner or per facet (positions, normals) is kept per
+    vertex, normal and facet with an index, and gathered, with the geometric normals and the sides
+    facing the viewer computed, at the triangles shading reads: a 1M-triangle frame shades about
+    450k of them, and fresh memory costs a page fault per 4 KiB on its first touch. Read at more
+    samples than there are triangles, they are computed for every triangle once instead."""
+
+    vertices: np.ndarray  # (V, 3) world-space vertices: the corners are vertices[vertex_index]
+    vertex_index: np.ndarray  # (T, 3)
+    normal_table: np.ndarray  # (N, 3) unit world normals, as the meshes hold them
+    normal_index: np.ndarray  # (T, 3) each corner's normal in normal_table
+    facet_table: np.ndarray  # (F, 3) unit world facet normals, as the meshes hold them
+    facet_index: np.ndarray  # (T,) each triangle's facet in facet_table
+    winding: (
+        np.ndarray
+    )  # (T,) the sign of the object's transform's determinant: −1 where it mirrors (reversing the winding)
+    viewer: Camera | None  # the camera normals are turned to (`side_of`), None: as the meshes hold them
     facet_centroids: np.ndarray | None  # (T, 3), for flat-shaded objects (zeros elsewhere; None if none is)
     material: np.ndarray  # (T,) index into `materials`
     materials: list  # Material, one entry per (object, slot)
@@ -32,21 +45,80 @@ class Soup:
     uvs: np.ndarray | None = None  # (T, 3, 2) texture coordinates, when any mesh has them
     uv_maps: dict | None = None  # named UV maps (T, 3, 2) texture maps read (zeros on meshes without them)
     tangents: np.ndarray | None = None  # (T, 3, 4) world tangents and signs, when a normal map needs them
-    geometric: np.ndarray | None = None  # (T, 3) geometric normals, on the side the mesh's normals point to
-    vertices: np.ndarray | None = None  # (V, 3) world-space vertices: positions = vertices[vertex_index]
-    vertex_index: np.ndarray | None = None  # (T, 3)
+
+    def corners_of(self, tri: np.ndarray) -> np.ndarray:
+        """(n, 3, 3) world-space corners of triangles `tri`."""
+        return self._gathered(tri, "corners", self._corners)
+
+    def geometric_of(self, tri: np.ndarray) -> np.ndarray:
+        """(n, 3) geometric normals (p1 − p0) × (p2 − p0) of triangles `tri`, not unit, on the side
+        the mesh's normals point to."""
+        return self._gathered(tri, "geometric", lambda t: self._geometric(t, np.take(self.vertex_index, t, axis=0)))
+
+    def side_of(self, tri: np.ndarray) -> np.ndarray | None:
+        """(n,) ±1 turning the normals of triangles `tri` to the viewer's side (None: no viewer)."""
+        return None if self.viewer is None else self._gathered(tri, "side", self._side)
+
+    def normals_of(self, tri: np.ndarray) -> np.ndarray:
+        """(n, 3, 3) unit corner normals of triangles `tri`, facing the viewer."""
+        return self._gathered(tri, "normals", self._normals)
+
+    def facet_normals_of(self, tri: np.ndarray) -> np.ndarray:
+        """(n, 3) unit facet normals of triangles `tri`, facing the viewer."""
+        return self._gathered(tri, "facet_normals", self._facet_normals)
+
+    @property
+    def positions(self) -> np.ndarray:
+        """(T, 3, 3) world-space corners of every triangle."""
+        return self._every("corners", self._corners)
+
+    def _gathered(self, tri, name, compute):
+        """compute(tri); for more samples than triangles (many pixels of few triangles), compute
+        over every triangle once and gathered instead: the same values."""
+        if len(tri) <= len(self.vertex_index):
+            return compute(tri)
+        return np.take(self._every(name, compute), tri, axis=0)
+
+    def _every(self, name, compute):
+        """compute over every triangle, kept."""
+        return _cached(self, f"_every_{name}", lambda soup: compute(np.arange(len(soup.vertex_index))))
+
+    def _corners(self, tri):
+        return np.take(self.vertices, np.take(self.vertex_index, tri, axis=0), axis=0)
+
+    def _geometric(self, tri, corner_vertices):
+        return triangle_cross(self.vertices, corner_vertices) * np.take(self.winding, tri)[:, None]
+
+    def _side(self, tri):
+        camera = self.viewer
+        corner_vertices = np.take(self.vertex_index, tri, axis=0)
+        if camera.projection == "perspective":
+            towards_viewer = camera.position - np.take(self.vertices, corner_vertices[:, 0], axis=0)
+        else:
+            towards_viewer = camera.matrix[:3, 2]
+        return models.viewer_side(numpy_ops, self._geometric(tri, corner_vertices), towards_viewer)
+
+    def _normals(self, tri):
+        normals = np.take(self.normal_table, np.take(self.normal_index, tri, axis=0), axis=0)
+        side = self.side_of(tri)
+        return normals if side is None else normals * side[:, None, None]
+
+    def _facet_normals(self, tri):
+        normals = np.take(self.facet_table, np.take(self.facet_index, tri), axis=0)
+        side = self.side_of(tri)
+        return normals if side is None else normals * side[:, None]
 
     def corner_uvs(self, texture_map: TextureMap) -> np.ndarray | None:
         """The per-corner UVs (T, 3, 2) a texture map reads (its UV map, or the meshes' own)."""
         return self.uvs if texture_map.uv_map is None else self.uv_maps[texture_map.uv_map]
 
 
-def _cached(mesh, name, compute):
-    """Mesh-derived data computed once per mesh: the arrays of a Mesh are not changed once it has
-    been rendered (Blender caches its mesh normals the same way)."""
-    if name not in mesh.__dict__:
-        mesh.__dict__[name] = compute(mesh)
-    return mesh.__dict__[name]
+def _cached(owner, name, compute):
+    """compute(owner), computed once and kept on it: a Mesh's or a Soup's arrays are not changed
+    once rendered (Blender caches its mesh normals the same way)."""
+    if name not in owner.__dict__:
+        owner.__dict__[name] = compute(owner)
+    return owner.__dict__[name]
 
 
 def _normals(mesh):
@@ -79,45 +151,41 @@ def _displacement(obj):
     return _cached(obj.mesh, key, lambda mesh: displaced(mesh, maps[0]))
 
 
-def _object_soup(obj, camera, facing):
-    """The object's world vertices, corners, corner and facet normals, centroids (flat objects)
-    and geometric normals: vertices and normals are carried to the world once each, then gathered
-    at the corners (np.take: a third of the time of indexing)."""
+def _object_soup(obj):
+    """The object's world vertices and vertex index, its normals and facet normals (tables and each
+    corner's or triangle's index into them), its winding and centroids (flat objects): vertices and
+    normals are carried to the world once each, and gathered where needed."""
     mesh = _displacement(obj)
     m3, shift = obj.matrix[:3, :3], obj.matrix[:3, 3]
     normal_matrix = np.linalg.inv(m3)  # row vectors: n_world = n_object · M⁻¹
     facet_n, vertex_n = _cached(mesh, "_normals", _normals)
-    vertices = mesh.positions @ m3.T + shift
-    positions = np.take(vertices, mesh.triangles, axis=0)
-    geometric = triangle_cross(vertices, mesh.triangles)
-    geometric *= np.sign(np.linalg.det(m3))  # a mirroring transform reverses the winding
-    if camera.projection == "perspective":
-        towards_viewer = np.take(camera.position - vertices, mesh.triangles[:, 0], axis=0)  # per vertex, then gathered
+    if vertex_n is None:  # the mesh's own corner normals
+        normal_table = _to_world(mesh.normals, normal_matrix, False).reshape(-1, 3)
+        normal_index = np.arange(len(normal_table)).reshape(-1, 3)
     else:
-        towards_viewer = camera.matrix[:3, 2]
-    side = models.viewer_side(numpy_ops, geometric, towards_viewer) if facing else None
-    if vertex_n is None:
-        corner_world = _to_world(mesh.normals, normal_matrix, False)
-    else:
-        corner_world = np.take(_to_world(vertex_n, normal_matrix, True), mesh.triangles, axis=0)
-    facet_world = np.take(_to_world(facet_n, normal_matrix, True), mesh.polygons, axis=0)
-    if facing:
-        corner_world *= side[:, None, None]
-        facet_world *= side[:, None]
+        normal_table, normal_index = _to_world(vertex_n, normal_matrix, True), mesh.triangles
     centroids = None
     if obj.shading == "flat":
         centroids = np.take(_cached(mesh, "_centroids", facet_centroids) @ m3.T + shift, mesh.polygons, axis=0)
-    return positions, corner_world, facet_world, centroids, geometric, vertices, mesh.triangles
+    return dict(
+        vertices=mesh.positions @ m3.T + shift,
+        vertex_index=mesh.triangles,
+        normal_table=normal_table,
+        normal_index=normal_index,
+        facet_table=_to_world(facet_n, normal_matrix, True),
+        facet_index=mesh.polygons,
+        winding=np.full(len(mesh.triangles), np.sign(np.linalg.det(m3))),
+        facet_centroids=centroids,
+    )
 
 
 def build_soup(scene: Scene, facing: bool = True) -> Soup:
     """All triangles of the scene in world space; normals turned to the camera's side when `facing`
     (the rasterizer), as the meshes hold them otherwise (the ray tracer turns them per ray)."""
     parts, materials, material_ids, shading, affine, material_shading = [], [], [], [], [], []
-    for obj in scene.objects:
-        if not len(obj.mesh.triangles):
-            continue
-        parts.append(_object_soup(obj, scene.camera, facing))
+    drawn = [obj for obj in scene.objects if len(obj.mesh.triangles)]
+    for obj in drawn:
+        parts.append(_object_soup(obj))
         material_ids.append(obj.mesh.material + len(materials))
         materials.extend(obj.materials)
         mode = SHADING_MODES.index(obj.shading)
@@ -125,56 +193,70 @@ def build_soup(scene: Scene, facing: bool = True) -> Soup:
         shading.append(np.full(len(obj.mesh.triangles), mode))
         affine.append(np.full(len(obj.mesh.triangles), obj.interpolation == "affine"))
     if not parts:
-        z = np.zeros((0, 3, 3))
+        z, no_index = np.zeros((0, 3)), np.zeros((0, 3), np.int64)
         return Soup(
             z,
+            no_index,
             z,
+            no_index,
+            z,
+            no_index[:, 0],
             z[:, 0],
             None,
-            np.zeros(0, int),
+            None,
+            no_index[:, 0],
             [],
-            np.zeros(0, int),
+            no_index[:, 0],
             np.zeros(0, bool),
-            np.zeros(0, int),
-            geometric=z[:, 0],
-            vertices=z[:, 0],
-            vertex_index=np.zeros((0, 3), int),
+            no_index[:, 0],
         )
-
-    def cat(k):
-        return (
-            parts[0][k]
-            if len(parts) == 1
-            else np.concatenate([p[k] if p[k] is not None else np.zeros_like(p[2]) for p in parts])
-        )
-
-    offsets = np.cumsum([0] + [len(p[5]) for p in parts[:-1]])
-    vertex_index = np.concatenate([p[6] + offset for p, offset in zip(parts, offsets, strict=True)])
-    drawn = [obj for obj in scene.objects if len(obj.mesh.triangles)]
-    uvs = _corner_uvs(drawn, lambda mesh: mesh.uvs)
     names = {m.uv_map for mat in materials for m in mat.textures.values()} - {None}
-    uv_maps = {name: _corner_uvs(drawn, lambda mesh, name=name: mesh.uv_maps.get(name)) for name in names}
     tangents = None
     if any("normal" in m.textures for m in materials):
         tangents = np.concatenate([_world_tangents(o) for o in drawn])
-    centroids = cat(3) if any(p[3] is not None for p in parts) else None
     return Soup(
-        cat(0),
-        cat(1),
-        cat(2),
-        centroids,
-        np.concatenate(material_ids),
-        materials,
-        np.concatenate(shading),
-        np.concatenate(affine),
-        np.array(material_shading),
-        uvs,
-        uv_maps,
-        tangents,
-        cat(4),
-        cat(5),
-        vertex_index,
+        **_concatenated(parts),
+        viewer=scene.camera if facing else None,
+        material=np.concatenate(material_ids),
+        materials=materials,
+        shading=np.concatenate(shading),
+        affine=np.concatenate(affine),
+        material_shading=np.array(material_shading),
+        uvs=_corner_uvs(drawn, lambda mesh: mesh.uvs),
+        uv_maps={name: _corner_uvs(drawn, lambda mesh, name=name: mesh.uv_maps.get(name)) for name in names},
+        tangents=tangents,
     )
+
+
+def _concatenated(parts):
+    """The objects' `_object_soup` parts as one: indices shifted past the earlier objects' vertices
+    and normals, centroids zero on objects without them (None when no object has them)."""
+    if len(parts) == 1:
+        return parts[0]
+
+    def joined(key, shift=None):
+        arrays = [p[key] for p in parts]
+        if shift is not None:
+            offsets = np.cumsum([0] + [len(p[shift]) for p in parts[:-1]])
+            arrays = [a + offset for a, offset in zip(arrays, offsets, strict=True)]
+        return np.concatenate(arrays)
+
+    whole = {key: joined(key) for key in ("vertices", "normal_table", "facet_table", "winding")}
+    whole["vertex_index"] = joined("vertex_index", "vertices")
+    whole["normal_index"] = joined("normal_index", "normal_table")
+    whole["facet_index"] = joined("facet_index", "facet_table")
+    has_centroids = any(p["facet_centroids"] is not None for p in parts)
+    whole["facet_centroids"] = (
+        np.concatenate(
+            [
+                p["facet_centroids"] if p["facet_centroids"] is not None else np.zeros((len(p["winding"]), 3))
+                for p in parts
+            ]
+        )
+        if has_centroids
+        else None
+    )
+    return whole
 
 
 def _corner_uvs(objects, pick):

@@ -34,6 +34,7 @@ from .camera import view_vectors
 from .geometry import Soup
 
 FLAT, GOURAUD, PHONG = (SHADING_MODES.index(m) for m in ("flat", "gouraud", "phong"))
+SAMPLES_PER_CHUNK = 1 << 16
 
 
 @dataclass
@@ -71,9 +72,9 @@ def _illuminate(scene, material, terms, P, N, rays=None):
 
 def shading_normal(soup: Soup, tri: np.ndarray, bary: np.ndarray, side: np.ndarray | None = None) -> np.ndarray:
     """The interpolated normal (the facet's on flat objects), turned by `side` (±1) when given."""
-    N = unit(np.einsum("ni,nik->nk", bary, np.take(soup.corner_normals, tri, axis=0)))
+    N = unit(np.einsum("ni,nik->nk", bary, soup.normals_of(tri)))
     if soup.facet_centroids is not None:  # some object is flat-shaded
-        N = np.where((soup.shading[tri] == FLAT)[:, None], soup.facet_normals[tri], N)
+        N = np.where((soup.shading[tri] == FLAT)[:, None], soup.facet_normals_of(tri), N)
     return N if side is None else N * side[:, None]
 
 
@@ -81,8 +82,8 @@ def _lit_terms(scene, soup, m, terms, tri, bary, material=None, normal_map=None,
     """The terms `terms` of material entry m (or `material`, its values per sample) at the
     samples, per the object's shading mode (with a normal or bump map's tilt, in Phong shading)."""
     material, mode = material or soup.materials[m], soup.material_shading[m]
-    if mode == PHONG or rays is not None:  # np.take: half the time of indexing
-        P = np.einsum("ni,nik->nk", bary, np.take(soup.positions, tri, axis=0))
+    if mode == PHONG or rays is not None:
+        P = np.einsum("ni,nik->nk", bary, soup.corners_of(tri))
         N = shading_normal(soup, tri, bary, None if rays is None else rays.side)
         if normal_map is not None:
             N = _mapped_normal(soup, normal_map, tri, bary, dbary, N)
@@ -92,9 +93,9 @@ def _lit_terms(scene, soup, m, terms, tri, bary, material=None, normal_map=None,
     # Flat and Gouraud light each triangle that is seen once, then spread the result.
     seen, index = np.unique(tri, return_inverse=True)
     if mode == FLAT:
-        return _illuminate(scene, material, terms, soup.facet_centroids[seen], soup.facet_normals[seen])[index]
+        return _illuminate(scene, material, terms, soup.facet_centroids[seen], soup.facet_normals_of(seen))[index]
     corners = _illuminate(
-        scene, material, terms, soup.positions[seen].reshape(-1, 3), soup.corner_normals[seen].reshape(-1, 3)
+        scene, material, terms, soup.corners_of(seen).reshape(-1, 3), soup.normals_of(seen).reshape(-1, 3)
     ).reshape(-1, 3, 3)
     return np.einsum("ni,nik->nk", bary, corners[index])
 
@@ -159,7 +160,7 @@ def _bumped_normal(soup, bump_map, tri, bary, dbary, N):
     footprint dP/dx, dP/dy, R_x = dP/dy × N, R_y = N × dP/dx, det = dP/dx · R_x and
     N′ = normalize(|det|·N − d·sign(det)·(∂h/∂x·R_x + ∂h/∂y·R_y)), d the map's strength; the
     result only depends on the surface gradient of h, whatever the footprint's axes."""
-    corner_uv, corners = soup.corner_uvs(bump_map)[tri], soup.positions[tri]
+    corner_uv, corners = soup.corner_uvs(bump_map)[tri], soup.corners_of(tri)
     uv = np.einsum("ni,nik->nk", bary, corner_uv)
     slopes = level_gradient(bump_map.texture.levels[0], uv, bump_map.sampler)
     dh_du, dh_dv = (coverage(numpy_ops, as_rgb(g)) for g in slopes)
@@ -177,7 +178,7 @@ def _environment(scene, soup, m, tri, bary, dbary, rays=None):
     """§9.3 environment reflection's (p_s, E(R)): the equirectangular or cube map in the mirror
     direction of V about the interpolated normal (in every shading mode), read on level 0."""
     material, maps = soup.materials[m], soup.materials[m].textures
-    P = np.einsum("ni,nik->nk", bary, soup.positions[tri])
+    P = np.einsum("ni,nik->nk", bary, soup.corners_of(tri))
     N = shading_normal(soup, tri, bary, None if rays is None else rays.side)
     R = models.reflect(numpy_ops, N, view_vectors(scene.camera, P) if rays is None else rays.view)
     env = maps["environment"]
@@ -223,7 +224,28 @@ def shade(
     rays: RayHits | None = None,
 ) -> np.ndarray:
     """Colours (n, 3) of samples on triangles `tri` at barycentrics `bary` (n, 3), whose
-    derivatives along x and y `dbary` textured materials need; `rays` (RayHits) for ray-traced hits."""
+    derivatives along x and y `dbary` textured materials need; `rays` (RayHits) for ray-traced hits.
+    SAMPLES_PER_CHUNK samples at a time: the temporaries of one chunk stay in cache, and its memory
+    serves the next (each sample's colour is its own)."""
+    chunks = [slice(s, s + SAMPLES_PER_CHUNK) for s in range(0, len(tri), SAMPLES_PER_CHUNK)]
+    if len(chunks) <= 1:
+        return _shade(scene, soup, tri, bary, dbary, rays)
+    return np.concatenate(
+        [
+            _shade(
+                scene,
+                soup,
+                tri[c],
+                bary[c],
+                None if dbary is None else tuple(d[c] for d in dbary),
+                None if rays is None else rays.take(c),
+            )
+            for c in chunks
+        ]
+    )
+
+
+def _shade(scene, soup, tri, bary, dbary, rays):
     material = soup.material[tri]
     if len(soup.materials) == 1:
         return _shade_material(scene, soup, 0, tri, bary, dbary, rays)

@@ -137,7 +137,7 @@ def _at_hits(tracer, rays, t, tri, u, v, rgb, alpha):
     bary = np.stack([1 - u - v, u, v], 1)
     D = rays.direction
     P = rays.origin + t[:, None] * D
-    N_g = unit(soup.geometric[tri])
+    N_g = unit(soup.geometric_of(tri))
     side = models.viewer_side(numpy_ops, N_g, -D)  # +1: the ray arrives on the side the normals point to
     front, back = P + tracer.eps * (N_g * side[:, None]), P - tracer.eps * (N_g * side[:, None])
     lights = None
@@ -176,7 +176,7 @@ def _can_light(tracer, tri, bary, side):
 
     lit = per_material(lambda m: m.active_terms.diffuse or m.active_terms.specular)
     tilted = per_material(lambda m: "normal" in m.textures or "bump" in m.textures)
-    P = np.einsum("ni,nik->nk", bary, soup.positions[tri])
+    P = np.einsum("ni,nik->nk", bary, soup.corners_of(tri))
     N = shading_normal(soup, tri, bary, side)
     needed = []
     for light in tracer.scene.lights:
