@@ -73,13 +73,15 @@ def _facets_of_at_most_two_triangles(mesh):
 def _first_in_facet(mesh):
     """(T, 3): whether each corner's vertex is met there first in its facet (triangles of at most
     two per facet, consecutive): not earlier in its triangle, nor in the facet's other triangle."""
-    t = mesh.triangles
-    first = np.ones(t.shape, bool)
-    first[:, 1] = t[:, 1] != t[:, 0]
-    first[:, 2] = (t[:, 2] != t[:, 0]) & (t[:, 2] != t[:, 1])
+    c = [np.ascontiguousarray(column) for column in mesh.triangles.T]  # whole-array compares, corner by corner
+    first = np.ones(mesh.triangles.shape, bool)
+    first[:, 1] = c[1] != c[0]
+    first[:, 2] = (c[2] != c[0]) & (c[2] != c[1])
     second = np.flatnonzero(mesh.polygons[1:] == mesh.polygons[:-1]) + 1  # a facet's second triangle
-    met_before = (t[second][:, :, None] == t[second - 1][:, None, :]).any(2)
-    first[second] &= ~met_before
+    before = [np.take(column, second - 1) for column in c]
+    for k in range(3):
+        vertex = np.take(c[k], second)
+        first[second, k] &= (vertex != before[0]) & (vertex != before[1]) & (vertex != before[2])
     return first
 
 
