@@ -1,6 +1,7 @@
 """Image files through OpenImageIO: EXR scene-linear float RGBA (premultiplied, as Blender writes
 it) and PNG 8-bit with the sRGB transfer of Blender's 'Standard' view (straight alpha)."""
 
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +19,7 @@ class ImageFileError(InputError, OSError):
 
 
 PNG_FILTER_NONE = 0x08  # libpng's PNG_FILTER_NONE
+SEARCH_STEPS = 64  # float32 steps searched on either side of each 8-bit code's estimated threshold
 
 
 def srgb_encode(linear: ArrayLike) -> np.ndarray:
@@ -60,13 +62,55 @@ def write_straight_tiff(path: Path | str, pixels: ArrayLike) -> None:
     _write(path, np.asarray(pixels, np.float32), "float", compression="zip", **{"oiio:UnassociatedAlpha": 1})
 
 
+def srgb_bytes(linear: np.ndarray) -> np.ndarray:
+    """8-bit sRGB codes rint(255 · srgb_encode(x)); float32 values read them from tables (the same
+    codes in a third of the time), others compute them. NaN gives 0 (the quiet NaNs arithmetic
+    makes; signalling ones next to +inf's bit pattern give 255)."""
+    tables = _srgb_byte_tables() if linear.dtype == np.float32 else None
+    if tables is None:
+        with np.errstate(invalid="ignore"):  # NaN, cast to 0
+            return np.rint(srgb_encode(linear) * 255).astype(np.uint8)
+    base, split = tables
+    bucket = np.right_shift(linear.view(np.uint32), 16)
+    return base[bucket] + (linear >= split[bucket])
+
+
+@functools.cache
+def _srgb_byte_tables():
+    """The codes of float32 values by the high 16 bits of their bit patterns (a bucket): the code
+    of the bucket's least value, and the value where the next code begins inside it (NaN: none).
+    Each code's threshold is the least float32 srgb_encode gives it, searched over the float32
+    steps around srgb_decode's estimate. A bucket spans 2⁻⁷ of its values, less than one code's
+    step anywhere, so none holds two thresholds. None (the codes computed) should this platform's
+    float32 power not bear the search out: a threshold outside the steps searched, codes falling
+    as values rise, two thresholds in a bucket."""
+    code = np.arange(1, 256)
+    steps = np.arange(-SEARCH_STEPS, SEARCH_STEPS + 1, dtype=np.int32)
+    bits = srgb_decode((code - 0.5) / 255).view(np.int32)[:, None] + steps
+    reached = np.rint(srgb_encode(bits.view(np.float32)) * 255) >= code[:, None]
+    if reached[:, 0].any() or not reached[:, -1].all() or (reached[:, 1:] < reached[:, :-1]).any():
+        return None
+    threshold = bits[np.arange(len(code)), reached.argmax(1)].astype(np.int64)
+    if (np.diff(threshold >> 16) <= 0).any():
+        return None
+    least = np.arange(1 << 16, dtype=np.int64) << 16  # each bucket's least bit pattern
+    least[0x8000:] = -1  # negative values (the sign bit set): code 0
+    base = np.searchsorted(threshold, least, side="right").astype(np.uint8)
+    base[0x7F81:0x8000] = 0  # NaN
+    split = np.full(1 << 16, np.nan, np.float32)
+    inside = threshold > least[threshold >> 16]
+    split[threshold[inside] >> 16] = threshold[inside].astype(np.int32).view(np.float32)
+    return base, split
+
+
 def display(rgba: np.ndarray) -> np.ndarray:
     """8-bit sRGB with straight alpha, as the PNG of a premultiplied scene-linear image."""
     rgb, alpha = rgba[..., :3], rgba[..., 3:4]
-    if not (alpha == 1).all():  # dividing by 1 changes nothing
-        rgb = np.divide(rgb, alpha, out=np.zeros_like(rgb), where=alpha > 0)
+    if (alpha == 1).all():  # nothing to divide, and alpha 1 is code 255 in sRGB too: all four at once
+        return srgb_bytes(rgba)
+    rgb = np.divide(rgb, alpha, out=np.zeros_like(rgb), where=alpha > 0)
     encoded = np.empty(rgba.shape, np.uint8)
-    encoded[..., :3] = np.rint(srgb_encode(rgb) * 255)
+    encoded[..., :3] = srgb_bytes(rgb)
     encoded[..., 3:] = np.rint(np.clip(alpha, 0, 1) * 255)
     return encoded
 
