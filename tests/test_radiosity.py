@@ -452,9 +452,10 @@ def test_stochastic_elements_may_be_larger_than_the_unused_patch_size():
         validate_radiosity(Radiosity(patch_size=0.5, element_size=1.0))
 
 
-def test_the_hemicube_item_buffer_keeps_the_nearest_fragment_and_the_first_of_equals():
+def test_the_hemicube_item_buffer_keeps_the_nearest_fragment_and_the_lowest_triangle_of_equals():
     """The item buffer against a pixel-by-pixel search: at each covered pixel the nearest fragment,
-    and of fragments at the same depth the first drawn; pixels in ascending order."""
+    and of fragments at the same depth the lowest triangle's, in whatever order they come; pixels
+    in ascending order."""
     from types import SimpleNamespace
 
     from ombrage.pipeline.radiosity.hemicube import _item_buffer
@@ -462,10 +463,11 @@ def test_the_hemicube_item_buffer_keeps_the_nearest_fragment_and_the_first_of_eq
     rng = np.random.default_rng(7)
     pixel = rng.integers(0, 50, 400)
     depth = rng.integers(1, 6, 400).astype(float)  # few depths: many ties
-    got_pixel, got_fragment = _item_buffer(SimpleNamespace(pixel=pixel, depth=depth), 64)
+    tri = rng.permutation(400)  # one fragment per triangle and pixel, triangles in no order
+    got_pixel, got_fragment = _item_buffer(SimpleNamespace(pixel=pixel, depth=depth, tri=tri), 64)
     expected = []
     for p in sorted(set(pixel.tolist())):
         at = [i for i in range(len(pixel)) if pixel[i] == p]
-        expected.append(min(at, key=lambda i: (depth[i], i)))
+        expected.append(min(at, key=lambda i: (depth[i], tri[i])))
     assert got_pixel.tolist() == sorted(set(pixel.tolist()))
     assert got_fragment.tolist() == expected

@@ -94,9 +94,15 @@ class HemicubeShooter:
 
 def _item_buffer(frags, pixels):
     """(pixel, fragment) of the nearest fragment at each covered pixel, by pixel: a z-buffer, its
-    ties (equal depths) going to the first fragment drawn."""
+    ties (equal depths) going to the lowest triangle's fragment, whatever order fragments come in
+    (a triangle covers a pixel once)."""
     depth = np.full(pixels, np.inf)
     np.minimum.at(depth, frags.pixel, frags.depth)
     front = np.flatnonzero(frags.depth == depth[frags.pixel])
-    pixel, first = np.unique(frags.pixel[front], return_index=True)
-    return pixel, front[first]
+    lowest = np.full(pixels, np.iinfo(np.int64).max)
+    np.minimum.at(lowest, frags.pixel[front], frags.tri[front])
+    won = front[frags.tri[front] == lowest[frags.pixel[front]]]
+    nearest = np.full(pixels, -1)
+    nearest[frags.pixel[won]] = won
+    pixel = np.flatnonzero(nearest >= 0)
+    return pixel, nearest[pixel]
