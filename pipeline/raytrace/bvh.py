@@ -103,7 +103,8 @@ def _sah_left(centroid, lo, hi, segment, count):
     best = np.argmin(costs, 1)
     axis, plane = np.divmod(best, BINS - 1)
     rank = np.arange(len(segment)) - first[segment]
-    chosen = np.stack(bins)[axis[segment], np.arange(len(segment))]
+    on = axis[segment]
+    chosen = np.where(on == 0, bins[0], np.where(on == 1, bins[1], bins[2]))
     split = np.isfinite(costs[np.arange(m), best])
     return np.where(split[segment], chosen <= plane[segment], rank < count[segment] // 2)
 
@@ -135,7 +136,8 @@ def _binary(corners):
         positions = ranges(s, c)
         segment = np.repeat(np.arange(len(todo)), c)
         tri = order[positions]
-        goes_left = _sah_left(centroid[tri], tri_lo[tri], tri_hi[tri], segment, c)
+        rows = (np.take(a, tri, axis=0) for a in (centroid, tri_lo, tri_hi))  # np.take: a quarter of indexing's time
+        goes_left = _sah_left(*rows, segment, c)
         half = _partition(order, positions, segment, np.r_[0, np.cumsum(c)[:-1]], goes_left)
         left[todo] = len(start) + 2 * np.arange(len(todo))
         level += 1
@@ -247,9 +249,16 @@ def _planes(v0, e1, e2, reach):
 def intersect_triangles(
     bvh: BVH, tri: ArrayLike, origin: np.ndarray, direction: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Möller–Trumbore: distance and barycentrics (u, v) of rays against triangles, inf on a miss."""
-    t, u, v = _block_hits(bvh, np.asarray(tri)[None], origin, direction)
-    return t[0], u[0], v[0]
+    """Möller–Trumbore: distance and barycentrics (u, v) of rays against triangles, inf on a miss;
+    BLOCK pairs at a time (their temporaries in cache, the memory of one block reused by the next)."""
+    tri = np.asarray(tri)
+    blocks = [
+        _block_hits(bvh, tri[None, s : s + BLOCK], origin[s : s + BLOCK], direction[s : s + BLOCK])
+        for s in range(0, len(tri), BLOCK)
+    ]
+    if not blocks:
+        return np.zeros(0), np.zeros(0), np.zeros(0)
+    return tuple(np.concatenate([block[k][0] for block in blocks]) for k in range(3))
 
 
 def _dot(a, b):
@@ -272,7 +281,7 @@ def _block_hits(bvh, tri, o, d):
     """Möller–Trumbore for rays (n, 3) against blocks of triangles (k, n), −1 for none (slot-major,
     so that every operation runs along the n rays): distance (inf on a miss) and barycentrics u, v,
     all (k, n)."""
-    c = bvh.corners[:, np.maximum(tri, 0)]
+    c = np.take(bvh.corners, np.maximum(tri, 0), axis=1)  # np.take: a third of indexing's time
     v0, e1, e2 = c[0:3], c[3:6], c[6:9]
     o, d = o.T, d.T
     p = _cross(d, e2)
@@ -447,8 +456,8 @@ def _reach(bvh, pk):
         if len(group) > PAIRS:  # in cache-sized batches
             todo += [(level, group[s : s + PAIRS], node[s : s + PAIRS]) for s in range(PAIRS, len(group), PAIRS)]
             group, node = group[:PAIRS], node[:PAIRS]
-        child = bvh.child[node]
-        enters = _enters(pk.levels[level], group, bvh.lo[node], bvh.hi[node]) & (child != EMPTY)
+        child, lo, hi = (np.take(a, node, axis=0) for a in (bvh.child, bvh.lo, bvh.hi))
+        enters = _enters(pk.levels[level], group, lo, hi) & (child != EMPTY)
         wide = (enters.sum(1) >= SPLIT[level]) if level + 1 < len(pk.levels) else np.zeros(len(group), bool)
         for finer in (False, True) if wide.any() else (False,):
             pair, slot = np.nonzero(enters & (wide == finer)[:, None])
@@ -479,7 +488,7 @@ def _moving_away(bvh, b, group, leaf):
     """Whether every ray of each group (bounds b) starts on one side of each triangle plane of its
     leaf (clear of it by the margin) and moves further to that side: then none can hit the leaf at
     a distance > 0 (a shadow ray leaving the surface it starts on, say)."""
-    plane, margin = bvh.leaf_planes[leaf], bvh.leaf_margin[leaf]  # (m, 4, LEAF), (m, 2, LEAF)
+    plane, margin = (np.take(a, leaf, axis=0) for a in (bvh.leaf_planes, bvh.leaf_margin))  # (m, 4|2, LEAF)
     o_lo, o_hi = _widened(b.o_lo[:, group], b.o_hi[:, group])  # (3, m)
     d_lo, d_hi = b.directions(group)
     side, heading = [-plane[:, 3], -plane[:, 3]], [0.0, 0.0]  # [least, most] of n·o − c and of n·d
@@ -513,7 +522,7 @@ def _finer_candidates(bvh, pk, level, group, leaf):
     level after level, the leaves a group moves away from are dropped, then each of its FAN finer
     groups tests the leaf's box, down to rays."""
     last = len(pk.levels) - 1
-    lo, hi = bvh.leaf_lo[leaf], bvh.leaf_hi[leaf]
+    lo, hi = np.take(bvh.leaf_lo, leaf, axis=0), np.take(bvh.leaf_hi, leaf, axis=0)
     if level == last:  # rays the traversal brought here: their entry distance
         return pk.ray[group], leaf, _slab(pk.levels[last], group, lo[:, :, None], hi[:, :, None])[0][:, 0]
     while True:
@@ -685,8 +694,7 @@ def _cone_leaves(bvh, cone, box):
         if len(c) > PAIRS:
             todo += [(c[s : s + PAIRS], node[s : s + PAIRS]) for s in range(PAIRS, len(c), PAIRS)]
             c, node = c[:PAIRS], node[:PAIRS]
-        lo32, hi32 = bvh.lo[node], bvh.hi[node]  # (m, 3, WIDTH)
-        child = bvh.child[node]
+        lo32, hi32, child = (np.take(a, node, axis=0) for a in (bvh.lo, bvh.hi, bvh.child))  # (m, 3, WIDTH)
         enters = _enters(box, c, lo32, hi32) & (child != EMPTY)
         lo, hi = lo32.astype(float).transpose(1, 0, 2), hi32.astype(float).transpose(1, 0, 2)
         enters &= ~cone.take(c).misses((lo + hi) / 2, np.sqrt(_squared(hi - lo)) / 2)
