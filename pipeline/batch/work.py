@@ -94,7 +94,8 @@ def render_jobs(jobs: Sequence[Job]) -> list[dict]:
         scene = scenes.setdefault(job.scene, _Scene(job))
         if job.engine != "numpy":  # one Blender file at a time: building a scene frees the others
             for other in scenes.values():
-                other.bscene = other.bscene if other is scene else None
+                if other is not scene:
+                    other.bscene = None
         results.append(_result(job, scene))
     return results
 
