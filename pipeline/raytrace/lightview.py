@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..raster.camera import to_clip
+from ..raster.camera import frustum, to_clip
 from ..raster.clip import clip_triangles, needs_clipping
 from ..raster.geometry import Soup
 from ..raster.rasterize import covering
@@ -37,9 +37,9 @@ class LightView:
     reach: float  # beyond any distance in the scene
     every: np.ndarray  # triangles tested by every ray: wide in the view, or so close to the light that
     # the views' near planes cut them
-    plane: np.ndarray  # (T, 4) each triangle's plane n·x = c, n = e1 × e2
-    light_side: np.ndarray  # (T,) the side of it the light is on: +1, −1, 0 when within the margin
-    margin: np.ndarray  # (T,) beyond which Möller–Trumbore's rounding cannot turn a side
+    plane: np.ndarray  # (T, 4) each triangle's plane n·x = c, n = ±e1 × e2 turned to the light's side
+    clear: np.ndarray  # (T,) n·x − c beyond which a point is clearly on the light's side (beyond
+    # Möller–Trumbore's rounding), inf when the light itself is within that margin of the plane
 
 
 def _face_cameras(position, near, far):
@@ -77,6 +77,10 @@ def light_view(soup: Soup, position: ArrayLike) -> LightView:
     margin = 1e-12 * np.linalg.norm(e1, axis=1) * np.linalg.norm(e2, axis=1) * (reach + 1.0)
     light = plane[:, :3] @ position - plane[:, 3]
     light_side = np.where(np.abs(light) > margin, np.sign(light), 0.0)
+    # turned by ±1, n·x − c only changes sign (exactly); where the light is within the margin, every
+    # segment to it may cross the plane
+    plane *= np.where(light_side == 0, 1.0, light_side)[:, None]
+    clear = np.where(light_side == 0, np.inf, margin)
     centre = corners.mean(1)
     radius = np.linalg.norm(corners - centre[:, None], axis=2).max(1)
     within = 4 * NEAR * reach  # a triangle nearer the light than this: its bounding sphere and its plane are
@@ -101,8 +105,7 @@ def light_view(soup: Soup, position: ArrayLike) -> LightView:
         4.0 * reach,
         np.flatnonzero(near | wide),
         plane,
-        light_side,
-        margin,
+        clear,
     )
 
 
@@ -128,26 +131,28 @@ def _face_covering(soup, camera, size):
 
 
 def _pixels(view, P):
-    """The face pixel (6·size² cells) each point's direction from the light falls in."""
+    """The face pixel (6·size² cells) each point's direction from the light falls in: the face of
+    its largest component, the pixel of its projection there (as `to_clip` projects it, to its
+    rounding: the triangles were listed at every pixel within MARGIN of theirs)."""
     d = P - view.position
     axis = np.argmax(np.abs(d), axis=1)
-    face = 2 * axis + (d[np.arange(len(d)), axis] < 0)
-    cell = np.zeros(len(P), np.int64)
+    face = 2 * axis + (np.take_along_axis(d, axis[:, None], 1)[:, 0] < 0)
+    # each face camera's right, up and forward axes (its matrix's columns 0, 1 and −2), per point
+    right, up, forward = (
+        np.take(np.stack([sign * c.matrix[:3, column] for c in view.cameras]), face, axis=0)
+        for column, sign in ((0, 1.0), (1, 1.0), (2, -1.0))
+    )
+    scale = frustum(view.cameras[0], view.size, view.size)[0] * np.einsum("ij,ij->i", d, forward)
     n = view.size
-    for f, camera in enumerate(view.cameras):
-        at = np.flatnonzero(face == f)
-        if len(at):
-            clip = to_clip(camera, n, n, P[at])
-            x = np.clip(np.floor((clip[:, 0] / clip[:, 3] + 1) * (n / 2)), 0, n - 1).astype(np.int64)
-            y = np.clip(np.floor((1 - clip[:, 1] / clip[:, 3]) * (n / 2)), 0, n - 1).astype(np.int64)
-            cell[at] = f * n * n + y * n + x
-    return cell
+    x = np.clip(np.floor((np.einsum("ij,ij->i", d, right) / scale + 1) * (n / 2)), 0, n - 1).astype(np.int64)
+    y = np.clip(np.floor((1 - np.einsum("ij,ij->i", d, up) / scale) * (n / 2)), 0, n - 1).astype(np.int64)
+    return face * n * n + y * n + x
 
 
 def _crossing(view, side, tri):
-    """Whether segments from points at `side` (n·x − c of their triangle `tri`'s plane) to the
-    light may cross that plane: not when both ends lie clearly on the same side of it."""
-    return ~((side * view.light_side[tri] > 0) & (np.abs(side) > view.margin[tri]))
+    """Whether segments from points at `side` (n·x − c of their triangle `tri`'s plane, turned to
+    the light) to the light may cross that plane: not when both ends lie clearly on its light side."""
+    return side <= np.take(view.clear, tri)
 
 
 def shadow_hits(
@@ -167,8 +172,9 @@ def shadow_hits(
     keep = np.zeros(len(ray), bool)
     for s in range(0, len(ray), PAIRS):
         r, k = ray[s : s + PAIRS], tri[s : s + PAIRS]
-        plane = view.plane[k]
-        keep[s : s + PAIRS] = _crossing(view, np.einsum("ij,ij->i", plane[:, :3], origin[r]) - plane[:, 3], k)
+        plane = np.take(view.plane, k, axis=0)
+        side = np.einsum("ij,ij->i", plane[:, :3], np.take(origin, r, axis=0)) - plane[:, 3]
+        keep[s : s + PAIRS] = _crossing(view, side, k)
     ray, tri = ray[keep], tri[keep]
     if len(view.every):  # every ray against the few triangles it may cross among these
         plane = view.plane[view.every]
@@ -177,7 +183,7 @@ def shadow_hits(
     out = [(np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int64))]
     for s in range(0, len(ray), PAIRS):
         r, k = ray[s : s + PAIRS], tri[s : s + PAIRS]
-        t, _, _ = intersect_triangles(bvh, k, origin[r], direction[r])
+        t, _, _ = intersect_triangles(bvh, k, np.take(origin, r, axis=0), np.take(direction, r, axis=0))
         hit = (t > 0) & (t < t_max[r])
         out.append((r[hit], t[hit], k[hit]))
     return tuple(np.concatenate(c) for c in zip(*out, strict=True))

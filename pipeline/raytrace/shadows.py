@@ -56,9 +56,8 @@ def transmittance(
 def _through(occ, n, ray, t, tri, max_layers):
     """`transmittance` from every hit (ray, distance, triangle) of n rays."""
     through = np.ones((n, 3))
-    passing = occ.passing[tri]
-    through[ray[passing.max(1) == 0]] = 0.0
-    clear = passing.max(1) > 0
+    clear = np.take(occ.passing, tri, axis=0).max(1) > 0
+    through[ray[~clear]] = 0.0
     ray, t, tri = ray[clear], t[clear], tri[clear]
     order = np.lexsort((t, ray))
     ray, t, tri = ray[order], t[order], tri[order]
@@ -115,17 +114,18 @@ def visibility(
             xi = _strata_jitter(light.shadow_samples, len(P), rng)  # drawn for every point: the same samples
             seen[at] = _soft_visibility(light, occ, P[at], xi[:, :, at], max_layers)
         elif len(at):
+            points = np.take(P, at, axis=0)
             direction, length = models.shadow_ray(
-                numpy_ops, light.type, P[at], np.asarray(light.position, float), np.asarray(light.direction, float)
+                numpy_ops, light.type, points, np.asarray(light.position, float), np.asarray(light.direction, float)
             )
             direction, length = np.broadcast_to(direction, (len(at), 3)), np.broadcast_to(length, len(at))
             if light.type != "sun" and i not in occ.views and len(at) >= VIEW_RAYS * len(occ.soup.positions):
                 occ.views[i] = light_view(occ.soup, light.position)  # worth its making for this many rays
             if i in occ.views:  # towards a point: through the light's view
-                hits = shadow_hits(occ.views[i], occ.bvh, P[at], direction, length)
+                hits = shadow_hits(occ.views[i], occ.bvh, points, direction, length)
                 seen[at] = _through(occ, len(at), *hits, max_layers)
             else:
-                seen[at] = transmittance(occ, P[at], direction, length, max_layers)
+                seen[at] = transmittance(occ, points, direction, length, max_layers)
         out.append(seen)
     return out
 
