@@ -83,10 +83,12 @@ def clip_triangles(
     coeffs = np.stack([c for c, _ in all_planes], 1)
     consts = np.array([k for _, k in all_planes])
     outside = clip @ coeffs + consts < 0  # (T, 3, planes)
-    # A triangle wholly beyond one plane leaves nothing (nor do its pieces, which lie inside it).
-    beyond = outside.all(1).any(1)
-    if beyond.any():
-        clip, bary, tri, outside = clip[~beyond], bary[~beyond], tri[~beyond], outside[~beyond]
+    # A triangle wholly beyond one plane leaves nothing (nor do its pieces, which lie inside it);
+    # one with no corner outside any plane is kept whole, the others cut plane after plane.
+    beyond, inside = outside.all(1).any(1), ~outside.any(axis=(1, 2))
+    cut = np.flatnonzero(~(beyond | inside))
+    kept = (clip[inside], bary[inside], tri[inside])
+    clip, bary, tri, outside = clip[cut], bary[cut], tri[cut], outside[cut]
     # Pieces of a clipped triangle lie inside it, so only planes the input crosses can cut anything.
     crossed = outside.any(axis=(0, 1))
     for k in np.flatnonzero(crossed):
@@ -99,4 +101,4 @@ def clip_triangles(
         clip = np.concatenate([clip[keep], c])
         bary = np.concatenate([bary[keep], b])
         tri = np.concatenate([tri[keep], t])
-    return clip, bary, tri
+    return tuple(np.concatenate(pair) for pair in zip(kept, (clip, bary, tri), strict=True))
