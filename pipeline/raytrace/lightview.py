@@ -112,17 +112,14 @@ def light_view(soup: Soup, position: ArrayLike) -> LightView:
 def _face_covering(soup, camera, size):
     """`rasterize.covering` of one face: (pixel, triangle), the triangles wholly beyond a side of
     the face's 90° view or behind its near plane left out first (most of them: the other faces')."""
-    clip = np.take(to_clip(camera, size, size, soup.vertices), soup.vertex_index, axis=0)
-    x, y, depth = clip[..., 0], clip[..., 1], clip[..., 2]
-    beyond = (
-        (x > depth).all(1)
-        | (x < -depth).all(1)
-        | (y > depth).all(1)
-        | (y < -depth).all(1)
-        | (depth < camera.clip_start).all(1)
-    )
-    tri = np.flatnonzero(~beyond)
-    clip = clip[tri]
+    vertices = to_clip(camera, size, size, soup.vertices)
+    x, y, depth = vertices[:, 0], vertices[:, 1], vertices[:, 2]
+    # which sides each vertex lies beyond, a bit each: a triangle is beyond one if its corners all are
+    sides = (x > depth, x < -depth, y > depth, y < -depth, depth < camera.clip_start)
+    beyond = sum(side.astype(np.int64) << bit for bit, side in enumerate(sides))
+    corner = [np.take(beyond, column) for column in soup.vertex_index.T]
+    tri = np.flatnonzero((corner[0] & corner[1] & corner[2]) == 0)
+    clip = np.take(vertices, np.take(soup.vertex_index, tri, axis=0), axis=0)
     if needs_clipping(clip.reshape(-1, 4), camera, size, size):
         clip, _, pieces = clip_triangles(clip, camera, size, size)
         tri = tri[pieces]
@@ -132,20 +129,23 @@ def _face_covering(soup, camera, size):
 
 def _pixels(view, P):
     """The face pixel (6·size² cells) each point's direction from the light falls in: the face of
-    its largest component, the pixel of its projection there (as `to_clip` projects it, to its
-    rounding: the triangles were listed at every pixel within MARGIN of theirs)."""
+    its largest component, the pixel of its projection there (as `to_clip` projects it: the face
+    cameras' right, up and forward axes are signed unit axes, so each coordinate is a component)."""
     d = P - view.position
     axis = np.argmax(np.abs(d), axis=1)
-    face = 2 * axis + (np.take_along_axis(d, axis[:, None], 1)[:, 0] < 0)
-    # each face camera's right, up and forward axes (its matrix's columns 0, 1 and −2), per point
-    right, up, forward = (
-        np.take(np.stack([sign * c.matrix[:3, column] for c in view.cameras]), face, axis=0)
-        for column, sign in ((0, 1.0), (1, 1.0), (2, -1.0))
+    along = np.take_along_axis(d, axis[:, None], 1)[:, 0]
+    face = 2 * axis + (along < 0)
+    frames = np.stack([np.stack([c.matrix[:3, 0], c.matrix[:3, 1], -c.matrix[:3, 2]]) for c in view.cameras])
+    component = np.argmax(np.abs(frames), axis=2)  # (6, 3): which coordinate each axis reads
+    sign = np.take_along_axis(frames, component[:, :, None], 2)[:, :, 0]
+    right, up = (
+        np.take(sign[:, k], face) * np.take_along_axis(d, np.take(component[:, k], face)[:, None], 1)[:, 0]
+        for k in (0, 1)
     )
-    scale = frustum(view.cameras[0], view.size, view.size)[0] * np.einsum("ij,ij->i", d, forward)
+    scale = frustum(view.cameras[0], view.size, view.size)[0] * np.abs(along)
     n = view.size
-    x = np.clip(np.floor((np.einsum("ij,ij->i", d, right) / scale + 1) * (n / 2)), 0, n - 1).astype(np.int64)
-    y = np.clip(np.floor((1 - np.einsum("ij,ij->i", d, up) / scale) * (n / 2)), 0, n - 1).astype(np.int64)
+    x = np.clip(np.floor((right / scale + 1) * (n / 2)), 0, n - 1).astype(np.int64)
+    y = np.clip(np.floor((1 - up / scale) * (n / 2)), 0, n - 1).astype(np.int64)
     return face * n * n + y * n + x
 
 
@@ -165,10 +165,11 @@ def shadow_hits(
     # a pixel's triangles whose nearest point is farther than the ray's origin cannot block it
     first, end = view.start[cell], view.start[cell + 1]
     farthest = cell + (t_max / view.reach) * 0.5 + 1e-6  # with room for the keys' rounding
-    count = np.minimum(np.searchsorted(view.key, farthest, side="right"), end) - first
+    count = end - first
     ray = np.repeat(np.arange(len(origin)), count)
-    rank = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)  # within its ray's list
-    tri = view.tri[first[ray] + rank]
+    at = np.arange(count.sum()) + np.repeat(first - (np.cumsum(count) - count), count)  # each pair in view.tri
+    near = np.take(view.key, at) <= np.take(farthest, ray)
+    ray, tri = ray[near], np.take(view.tri, at[near])
     keep = np.zeros(len(ray), bool)
     for s in range(0, len(ray), PAIRS):
         r, k = ray[s : s + PAIRS], tri[s : s + PAIRS]

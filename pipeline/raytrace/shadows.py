@@ -30,13 +30,15 @@ class Occluders:
     soup: object  # the scene's triangles
     bvh: object  # their hierarchy
     passing: np.ndarray  # (T, 3) what each triangle lets through (0 for opaque ones)
-    any_clear: bool  # whether any triangle lets anything through
+    clear: np.ndarray  # (T,) whether it lets anything through
+    any_clear: bool  # whether any triangle does
     views: dict  # light index -> its LightView, made when its shadow rays are first cast
 
 
 def occluders(soup: Soup, bvh: BVH, passing: np.ndarray) -> Occluders:
     """What shadow rays test: the hierarchy of all triangles and what each lets through."""
-    return Occluders(soup, bvh, passing, bool((passing.max(1) > 0).any()), {})
+    clear = passing.max(1) > 0
+    return Occluders(soup, bvh, passing, clear, bool(clear.any()), {})
 
 
 def transmittance(
@@ -56,7 +58,7 @@ def transmittance(
 def _through(occ, n, ray, t, tri, max_layers):
     """`transmittance` from every hit (ray, distance, triangle) of n rays."""
     through = np.ones((n, 3))
-    clear = np.take(occ.passing, tri, axis=0).max(1) > 0
+    clear = np.take(occ.clear, tri)
     through[ray[~clear]] = 0.0
     ray, t, tri = ray[clear], t[clear], tri[clear]
     order = np.lexsort((t, ray))
