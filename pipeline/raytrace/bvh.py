@@ -38,7 +38,7 @@ from .dense import DENSE, Planes, dense_hits, triangle_planes
 
 LEAF = 4
 WIDTH = 8  # three binary levels per node
-FAN = 8  # rays of a packet's part, parts of a packet
+FAN = 16  # rays of a packet's part, parts of a packet
 PACKET = FAN * FAN
 SPLIT = (3, 3)  # a packet, a part entering this many children of a node goes on as its finer groups
 CHUNK = 1 << 17  # rays traversed together (bounds the temporaries)
