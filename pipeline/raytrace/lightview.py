@@ -23,6 +23,7 @@ from .bvh import BVH, intersect_triangles
 MARGIN = 0.75  # pixels: beyond a pixel's half diagonal (0.707), so every pixel a triangle touches
 NEAR = 1e-6  # the views' near plane, in units of the scene's reach
 PAIRS = 1 << 16  # ray-triangle tests made together
+RAYS = 1 << 15  # shadow rays looked up together: their temporaries' memory reused by the next ones
 WIDE = 0.01  # a triangle covering more than this share of a face's pixels is tested by every ray
 
 
@@ -160,7 +161,16 @@ def shadow_hits(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Every hit in (0, t_max) of shadow rays from `origin` towards the light: (ray, distance,
     triangle), as `bvh.all_hits` finds them, from the triangles listed at each ray's pixel and
-    those every ray tests, less those whose plane the ray cannot cross."""
+    those every ray tests, less those whose plane the ray cannot cross; RAYS rays at a time."""
+    parts = [(np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int64))]
+    for s in range(0, len(origin), RAYS):
+        ray, t, tri = _hits(view, bvh, origin[s : s + RAYS], direction[s : s + RAYS], t_max[s : s + RAYS])
+        parts.append((ray + s, t, tri))
+    return tuple(np.concatenate(c) for c in zip(*parts, strict=True))
+
+
+def _hits(view, bvh, origin, direction, t_max):
+    """`shadow_hits` of the rays given."""
     cell = _pixels(view, origin)
     # a pixel's triangles whose nearest point is farther than the ray's origin cannot block it
     first, end = view.start[cell], view.start[cell + 1]
