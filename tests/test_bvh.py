@@ -12,7 +12,7 @@ from ombrage.pipeline.meshes.primitives import plane, uv_sphere
 from ombrage.pipeline.raster.camera import pixel_rays
 from ombrage.pipeline.raster.geometry import build_soup
 from ombrage.pipeline.raster.render import covering_triangles
-from ombrage.pipeline.raytrace import dense
+from ombrage.pipeline.raytrace import dense, lightview
 from ombrage.pipeline.raytrace.bvh import all_hits, build, closest_hits, disc_may_meet
 from ombrage.pipeline.raytrace.dense import DENSE
 from ombrage.pipeline.raytrace.lightview import light_view, shadow_hits
@@ -245,9 +245,12 @@ def test_cones_left_untraced_meet_nothing():
 
 
 @pytest.mark.parametrize("light", [[0.3, -0.2, 3.5], [0.05, 0.02, 0.1]])  # above the cluster, inside it
-def test_light_view_finds_every_hit_of_rays_to_a_point_light(light):
+@pytest.mark.parametrize("rays_at_once", [None, 256])  # all 3000 rays in one lookup, or in chunks
+def test_light_view_finds_every_hit_of_rays_to_a_point_light(light, rays_at_once, monkeypatch):
     """Every shadow-ray hit towards a point light, from the light's view, equals brute force:
     from points on the floor and among the scattered triangles."""
+    if rays_at_once:
+        monkeypatch.setattr(lightview, "RAYS", rays_at_once)
     rng = np.random.default_rng(5)
     corners = scattered(rng, n=400, size=0.2)
     mesh = Mesh(corners.reshape(-1, 3), np.arange(3 * len(corners)).reshape(-1, 3))

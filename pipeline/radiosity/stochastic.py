@@ -16,12 +16,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..raytrace.bvh import FAN, build, closest_hits
+from ..raytrace.bvh import build, closest_hits
 from .hemicube import frame
 from .locate import ElementLocator
 from .rays import BATCH_RAYS, triangle_points
 
-TILE = FAN  # strata per side of a tile of directions traced together: a packet of the tracer, FAN² rays
+# Strata per side of a tile of directions traced together (consecutive tiles fill the tracer's packets);
+# it orders the directions drawn for a patch's origins, so the seed's results depend on it.
+TILE = 8
 MAX_KEPT_HITS = 1 << 28  # elements × rays per element: the rows kept (8 bytes a hit) stay under 2 GiB
 
 

@@ -83,14 +83,20 @@ def clip_triangles(
     coeffs = np.stack([c for c, _ in all_planes], 1)
     consts = np.array([k for _, k in all_planes])
     outside = clip @ coeffs + consts < 0  # (T, 3, planes)
-    # A triangle wholly beyond one plane leaves nothing (nor do its pieces, which lie inside it);
-    # one with no corner outside any plane is kept whole, the others cut plane after plane.
-    beyond, inside = outside.all(1).any(1), ~outside.any(axis=(1, 2))
-    cut = np.flatnonzero(~(beyond | inside))
-    kept = (clip[inside], bary[inside], tri[inside])
-    clip, bary, tri, outside = clip[cut], bary[cut], tri[cut], outside[cut]
+    # A triangle wholly beyond one plane leaves nothing (nor do its pieces, which lie inside it).
+    beyond = outside.all(1).any(1)
+    if beyond.any():
+        clip, bary, tri, outside = clip[~beyond], bary[~beyond], tri[~beyond], outside[~beyond]
     # Pieces of a clipped triangle lie inside it, so only planes the input crosses can cut anything.
     crossed = outside.any(axis=(0, 1))
+    # A triangle with no corner beyond any of them, by the distances the cuts compute, stays whole
+    # and comes before every piece (where cutting them all plane after plane leaves it); only the
+    # others go through the cuts.
+    whole = np.ones(len(clip), bool)
+    for k in np.flatnonzero(crossed):
+        whole &= ~((clip @ coeffs[:, k] + consts[k]) < 0).any(1)
+    kept = (clip[whole], bary[whole], tri[whole])
+    clip, bary, tri = clip[~whole], bary[~whole], tri[~whole]
     for k in np.flatnonzero(crossed):
         dist = clip @ coeffs[:, k] + consts[k]
         crossing = (dist < 0).any(1)
