@@ -130,8 +130,9 @@ def _face_covering(soup, camera, size):
 
 def _pixels(view, P):
     """The face pixel (6·size² cells) each point's direction from the light falls in: the face of
-    its largest component, the pixel of its projection there (as `to_clip` projects it: the face
-    cameras' right, up and forward axes are signed unit axes, so each coordinate is a component)."""
+    its largest component, the pixel of its projection there (as `to_clip` projects it, to its
+    rounding, which MARGIN covers: the face cameras' right, up and forward axes are signed unit
+    axes, so each coordinate is a component)."""
     d = P - view.position
     axis = np.argmax(np.abs(d), axis=1)
     along = np.take_along_axis(d, axis[:, None], 1)[:, 0]
