@@ -39,18 +39,19 @@ SAMPLES_PER_CHUNK = 1 << 16
 
 @dataclass
 class RayHits:
-    """What ray-traced samples add (§10.2): V = −D of each ray, the side of the surface it arrives
-    on (±1, which way the normals turn) and each light's RGB visibility (n, 3) from shadow rays.
-    Such samples are lit where they are: with the facet normal on flat objects, the interpolated
-    normal otherwise (a ray tracer has no vertices to light, so Gouraud shades as Phong)."""
+    """What ray-traced samples add (§10.2): V = −D of each ray, the sample's `surface` (P and N,
+    N turned to the side the ray arrives on) and each light's RGB visibility (n, 3) from shadow
+    rays. Such samples are lit where they are: with the facet normal on flat objects, the
+    interpolated normal otherwise (a ray tracer has no vertices to light, so Gouraud shades as Phong)."""
 
     view: np.ndarray
-    side: np.ndarray
+    position: np.ndarray
+    normal: np.ndarray
     visibility: list | None = None
 
     def take(self, index: np.ndarray) -> RayHits:
         vis = None if self.visibility is None else [v[index] for v in self.visibility]
-        return RayHits(self.view[index], self.side[index], vis)
+        return RayHits(self.view[index], self.position[index], self.normal[index], vis)
 
 
 def _illuminate(scene, material, terms, P, N, rays=None):
@@ -78,13 +79,19 @@ def shading_normal(soup: Soup, tri: np.ndarray, bary: np.ndarray, side: np.ndarr
     return N if side is None else N * side[:, None]
 
 
+def surface(
+    soup: Soup, tri: np.ndarray, bary: np.ndarray, side: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The local model's P (interpolated from the triangle's corners) and N (`shading_normal`) at samples."""
+    return np.einsum("ni,nik->nk", bary, soup.corners_of(tri)), shading_normal(soup, tri, bary, side)
+
+
 def _lit_terms(scene, soup, m, terms, tri, bary, material=None, normal_map=None, dbary=None, bump_map=None, rays=None):
     """The terms `terms` of material entry m (or `material`, its values per sample) at the
     samples, per the object's shading mode (with a normal or bump map's tilt, in Phong shading)."""
     material, mode = material or soup.materials[m], soup.material_shading[m]
     if mode == PHONG or rays is not None:
-        P = np.einsum("ni,nik->nk", bary, soup.corners_of(tri))
-        N = shading_normal(soup, tri, bary, None if rays is None else rays.side)
+        P, N = surface(soup, tri, bary) if rays is None else (rays.position, rays.normal)
         if normal_map is not None:
             N = _mapped_normal(soup, normal_map, tri, bary, dbary, N)
         if bump_map is not None:
@@ -178,8 +185,7 @@ def _environment(scene, soup, m, tri, bary, dbary, rays=None):
     """§9.3 environment reflection's (p_s, E(R)): the equirectangular or cube map in the mirror
     direction of V about the interpolated normal (in every shading mode), read on level 0."""
     material, maps = soup.materials[m], soup.materials[m].textures
-    P = np.einsum("ni,nik->nk", bary, soup.corners_of(tri))
-    N = shading_normal(soup, tri, bary, None if rays is None else rays.side)
+    P, N = surface(soup, tri, bary) if rays is None else (rays.position, rays.normal)
     R = models.reflect(numpy_ops, N, view_vectors(scene.camera, P) if rays is None else rays.view)
     env = maps["environment"]
     linear = env.sampler.mag_filter == "linear"

@@ -20,7 +20,7 @@ from ..raster.camera import pixel_rays
 from ..raster.composite import halo_light, halo_sources
 from ..raster.geometry import build_soup
 from ..raster.render import covering_triangles
-from ..raster.shade import RayHits, shade, shading_normal
+from ..raster.shade import RayHits, shade, surface
 from ..scene import Scene
 from .bvh import build, closest_hits, intersect_triangles
 from .optics import mirror, refract
@@ -46,10 +46,6 @@ class Rays:
 
     def take(self, index: np.ndarray) -> Rays:
         return Rays(*(getattr(self, f.name)[index] for f in fields(self)))
-
-
-def _concat(batches):
-    return Rays(*(np.concatenate([getattr(b, f.name) for b in batches]) for f in fields(Rays)))
 
 
 @dataclass
@@ -114,20 +110,21 @@ def _footprint(tracer, rays, tri, h=1e-3):
     return dbary
 
 
-def _child(rays, keep, origin, direction, weight, bounce):
-    index = np.flatnonzero(keep)
-    r = rays.take(index)
+def _spawned(rays, kinds):
+    """The rays spawned at hits of `rays`, kind after kind: per kind, (the hits that spawn it, their
+    origins, directions and weights, whether it bounces: a reflection or refraction, not a
+    transparent surface passed unbent)."""
+    index = np.concatenate([hits for hits, *_ in kinds])
+    bounce = np.concatenate([np.full(len(hits), bounces) for hits, *_, bounces in kinds])
     n = len(index)
     return Rays(
-        r.pixel,
-        origin[index],
-        direction[index],
-        weight[index],
+        rays.pixel[index],
+        *(np.concatenate([kind[k] for kind in kinds]) for k in (1, 2, 3)),
         np.zeros(n),
         np.full(n, np.inf),
-        r.depth + bounce,
-        r.layers + (not bounce),
-        r.camera & (not bounce),
+        rays.depth[index] + bounce,
+        rays.layers[index] + ~bounce,
+        rays.camera[index] & ~bounce,
     )
 
 
@@ -136,39 +133,46 @@ def _at_hits(tracer, rays, t, tri, u, v, rgb, alpha):
     scene, soup, r = tracer.scene, tracer.soup, tracer.scene.render
     bary = np.stack([1 - u - v, u, v], 1)
     D = rays.direction
-    P = rays.origin + t[:, None] * D
+    meet = rays.origin + t[:, None] * D  # where the ray meets the triangle (the secondary rays' start)
     N_g = unit(soup.geometric_of(tri))
     side = models.viewer_side(numpy_ops, N_g, -D)  # +1: the ray arrives on the side the normals point to
-    front, back = P + tracer.eps * (N_g * side[:, None]), P - tracer.eps * (N_g * side[:, None])
+    front, back = meet + tracer.eps * (N_g * side[:, None]), meet - tracer.eps * (N_g * side[:, None])
+    P, N = surface(soup, tri, bary, side)  # the local model's
     lights = None
     if r.shadows and scene.lights:
-        lights = visibility(scene, tracer.occluders, front, MAX_LAYERS, _can_light(tracer, tri, bary, side))
+        lights = visibility(scene, tracer.occluders, front, MAX_LAYERS, _can_light(tracer, tri, P, N))
     dbary = _footprint(tracer, rays, tri) if any(m.textures for m in soup.materials) else None
-    local = shade(scene, soup, tri, bary, dbary, RayHits(-D, side, lights))
+    local = shade(scene, soup, tri, bary, dbary, RayHits(-D, P, N, lights))
     m = soup.material[tri]
     a = tracer.material["alpha"][m][:, None]
     np.add.at(rgb, rays.pixel, rays.weight * a * local)
     np.add.at(alpha, rays.pixel[rays.camera], rays.weight[rays.camera, 0] * a[rays.camera, 0])
-    N = shading_normal(soup, tri, bary, side)
-    T, total = refract(D, N, np.where(side > 0, 1.0 / tracer.material["ior"][m], tracer.material["ior"][m]))
     k_r, k_t = tracer.material["reflection"][m], tracer.material["transmission"][m]
+    T, total = np.zeros_like(D), np.zeros(len(t), bool)
+    bends = np.flatnonzero(k_t.max(1) > 0)  # only there can a ray refract
+    ior = tracer.material["ior"][m[bends]]
+    T[bends], total[bends] = refract(D[bends], N[bends], np.where(side[bends] > 0, 1.0 / ior, ior))
     w_r = rays.weight * a * (k_r + np.where(total[:, None], k_t, 0.0))
     w_t = rays.weight * a * np.where(total[:, None], 0.0, k_t)
-    bounce = rays.depth < r.max_depth
-    return _concat(
+    bounce, least = rays.depth < r.max_depth, max(r.min_weight, 1e-12)
+    passes = np.flatnonzero((a[:, 0] < 1) & (rays.layers < MAX_LAYERS))
+    reflects = np.flatnonzero(bounce & (w_r.max(1) >= least))
+    refracts = np.flatnonzero(bounce & (w_t.max(1) >= least))
+    return _spawned(
+        rays,
         [
-            _child(rays, (a[:, 0] < 1) & (rays.layers < MAX_LAYERS), back, D, rays.weight * (1 - a), False),
-            _child(rays, bounce & (w_r.max(1) >= max(r.min_weight, 1e-12)), front, mirror(D, N), w_r, True),
-            _child(rays, bounce & (w_t.max(1) >= max(r.min_weight, 1e-12)), back, unit(T), w_t, True),
-        ]
+            (passes, back[passes], D[passes], rays.weight[passes] * (1 - a[passes]), False),
+            (reflects, front[reflects], mirror(D[reflects], N[reflects]), w_r[reflects], True),
+            (refracts, back[refracts], unit(T[refracts]), w_t[refracts], True),
+        ],
     )
 
 
-def _can_light(tracer, tri, bary, side):
-    """Per light, at which hits its term can be anything but 0: where the material has a diffuse or
-    a specular term and, unless a normal or bump map tilts its normal, where N·L > 0 and F·S > 0 as
-    the local model computes them (with its P and N). Elsewhere the term is 0 whatever the light's
-    visibility: no shadow ray is needed."""
+def _can_light(tracer, tri, P, N):
+    """Per light, at which hits on triangles `tri` its term can be anything but 0: where the
+    material has a diffuse or a specular term and, unless a normal or bump map tilts its normal,
+    where N·L > 0 and F·S > 0 as the local model computes them (with its P and N, `surface`).
+    Elsewhere the term is 0 whatever the light's visibility: no shadow ray is needed."""
     soup = tracer.soup
 
     def per_material(f):
@@ -176,8 +180,6 @@ def _can_light(tracer, tri, bary, side):
 
     lit = per_material(lambda m: m.active_terms.diffuse or m.active_terms.specular)
     tilted = per_material(lambda m: "normal" in m.textures or "bump" in m.textures)
-    P = np.einsum("ni,nik->nk", bary, soup.corners_of(tri))
-    N = shading_normal(soup, tri, bary, side)
     needed = []
     for light in tracer.scene.lights:
         inputs = {k: v for k, v in models.light_inputs(numpy_ops, light).items() if k != "I_l"}
