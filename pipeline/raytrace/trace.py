@@ -10,6 +10,7 @@ light along every ray segment, weighted like the ray."""
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
+from typing import NamedTuple
 
 import numpy as np
 
@@ -110,16 +111,25 @@ def _footprint(tracer, rays, tri, h=1e-3):
     return dbary
 
 
-def _spawned(rays, kinds):
-    """The rays spawned at hits of `rays`, kind after kind: per kind, (the hits that spawn it, their
-    origins, directions and weights, whether it bounces: a reflection or refraction, not a
-    transparent surface passed unbent)."""
-    index = np.concatenate([hits for hits, *_ in kinds])
-    bounce = np.concatenate([np.full(len(hits), bounces) for hits, *_, bounces in kinds])
+class Spawn(NamedTuple):
+    """Rays spawned at some hits of a batch: those hits, the rays' origins, directions and weights,
+    and whether they bounce (a reflection or refraction, not a transparent surface passed unbent)."""
+
+    hits: np.ndarray
+    origin: np.ndarray
+    direction: np.ndarray
+    weight: np.ndarray
+    bounces: bool
+
+
+def _spawned(rays: Rays, spawns: list[Spawn]) -> Rays:
+    """The rays of `spawns` at hits of `rays`, spawn after spawn, in one batch."""
+    index = np.concatenate([s.hits for s in spawns])
+    bounce = np.concatenate([np.full(len(s.hits), s.bounces) for s in spawns])
     n = len(index)
     return Rays(
         rays.pixel[index],
-        *(np.concatenate([kind[k] for kind in kinds]) for k in (1, 2, 3)),
+        *(np.concatenate([getattr(s, name) for s in spawns]) for name in ("origin", "direction", "weight")),
         np.zeros(n),
         np.full(n, np.inf),
         rays.depth[index] + bounce,
@@ -147,8 +157,17 @@ def _at_hits(tracer, rays, t, tri, u, v, rgb, alpha):
     a = tracer.material["alpha"][m][:, None]
     np.add.at(rgb, rays.pixel, rays.weight * a * local)
     np.add.at(alpha, rays.pixel[rays.camera], rays.weight[rays.camera, 0] * a[rays.camera, 0])
+    return _secondary_rays(tracer, rays, m, a, side, N, front, back)
+
+
+def _secondary_rays(tracer, rays, m, a, side, N, front, back):
+    """The rays spawned at hits of `rays` (materials m, alphas a, on `side` with normals N, points
+    just in front of and behind the surface): passing a transparent surface unbent, reflected and
+    refracted (§10.3), each kept while its weight reaches min_weight and, for the bounces, the depth
+    is below max_depth."""
+    r, D = tracer.scene.render, rays.direction
     k_r, k_t = tracer.material["reflection"][m], tracer.material["transmission"][m]
-    T, total = np.zeros_like(D), np.zeros(len(t), bool)
+    T, total = np.zeros_like(D), np.zeros(len(D), bool)
     bends = np.flatnonzero(k_t.max(1) > 0)  # only there can a ray refract
     ior = tracer.material["ior"][m[bends]]
     T[bends], total[bends] = refract(D[bends], N[bends], np.where(side[bends] > 0, 1.0 / ior, ior))
@@ -161,9 +180,9 @@ def _at_hits(tracer, rays, t, tri, u, v, rgb, alpha):
     return _spawned(
         rays,
         [
-            (passes, back[passes], D[passes], rays.weight[passes] * (1 - a[passes]), False),
-            (reflects, front[reflects], mirror(D[reflects], N[reflects]), w_r[reflects], True),
-            (refracts, back[refracts], unit(T[refracts]), w_t[refracts], True),
+            Spawn(passes, back[passes], D[passes], rays.weight[passes] * (1 - a[passes]), False),
+            Spawn(reflects, front[reflects], mirror(D[reflects], N[reflects]), w_r[reflects], True),
+            Spawn(refracts, back[refracts], unit(T[refracts]), w_t[refracts], True),
         ],
     )
 
