@@ -71,8 +71,8 @@ def _illuminate(scene, material, terms, P, N, rays=None):
     return np.broadcast_to(I, P.shape)
 
 
-def shading_normal(soup: Soup, tri: np.ndarray, bary: np.ndarray, side: np.ndarray | None = None) -> np.ndarray:
-    """The interpolated normal (the facet's on flat objects), turned by `side` (±1) when given."""
+def _shading_normal(soup, tri, bary, side):
+    """The interpolated normal, renormalized (the facet's on flat objects), turned by `side` (±1) when given."""
     N = unit(np.einsum("ni,nik->nk", bary, soup.normals_of(tri)))
     if soup.facet_centroids is not None:  # some object is flat-shaded
         N = np.where((soup.shading[tri] == FLAT)[:, None], soup.facet_normals_of(tri), N)
@@ -82,8 +82,14 @@ def shading_normal(soup: Soup, tri: np.ndarray, bary: np.ndarray, side: np.ndarr
 def surface(
     soup: Soup, tri: np.ndarray, bary: np.ndarray, side: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The local model's P (interpolated from the triangle's corners) and N (`shading_normal`) at samples."""
-    return np.einsum("ni,nik->nk", bary, soup.corners_of(tri)), shading_normal(soup, tri, bary, side)
+    """§6.3 / §7.2: the local model's P and N at samples, interpolated by their barycentrics (N
+    renormalized; the facet's normal on flat objects, §6.1), N turned by `side` (±1) when given."""
+    return np.einsum("ni,nik->nk", bary, soup.corners_of(tri)), _shading_normal(soup, tri, bary, side)
+
+
+def _sample_surface(soup, tri, bary, rays):
+    """P and N at the samples: `surface`'s, or the ray-traced samples' own (`RayHits`)."""
+    return surface(soup, tri, bary) if rays is None else (rays.position, rays.normal)
 
 
 def _lit_terms(scene, soup, m, terms, tri, bary, material=None, normal_map=None, dbary=None, bump_map=None, rays=None):
@@ -91,7 +97,7 @@ def _lit_terms(scene, soup, m, terms, tri, bary, material=None, normal_map=None,
     samples, per the object's shading mode (with a normal or bump map's tilt, in Phong shading)."""
     material, mode = material or soup.materials[m], soup.material_shading[m]
     if mode == PHONG or rays is not None:
-        P, N = surface(soup, tri, bary) if rays is None else (rays.position, rays.normal)
+        P, N = _sample_surface(soup, tri, bary, rays)
         if normal_map is not None:
             N = _mapped_normal(soup, normal_map, tri, bary, dbary, N)
         if bump_map is not None:
@@ -183,9 +189,9 @@ def _bumped_normal(soup, bump_map, tri, bary, dbary, N):
 
 def _environment(scene, soup, m, tri, bary, dbary, rays=None):
     """§9.3 environment reflection's (p_s, E(R)): the equirectangular or cube map in the mirror
-    direction of V about the interpolated normal (in every shading mode), read on level 0."""
+    direction of V about the shading normal (`surface`: the facet's on flat objects), read on level 0."""
     material, maps = soup.materials[m], soup.materials[m].textures
-    P, N = surface(soup, tri, bary) if rays is None else (rays.position, rays.normal)
+    P, N = _sample_surface(soup, tri, bary, rays)
     R = models.reflect(numpy_ops, N, view_vectors(scene.camera, P) if rays is None else rays.view)
     env = maps["environment"]
     linear = env.sampler.mag_filter == "linear"

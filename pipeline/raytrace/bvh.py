@@ -99,16 +99,17 @@ def _sah_left(centroid, lo, hi, segment, count):
     axis, plane = np.divmod(best, BINS - 1)
     rank = np.arange(len(segment)) - first[segment]
     on = axis[segment]
-    chosen = np.where(on == 0, bins[0], np.where(on == 1, bins[1], bins[2]))
+    chosen = bins[on, np.arange(len(on))]
     split = np.isfinite(costs[best, np.arange(m)])
     return np.where(split[segment], chosen <= plane[segment], rank < count[segment] // 2)
 
 
 def _running(ufunc, boxes, backwards=False):
-    """ufunc accumulated over the bins of boxes (3, BINS, m), from the first bin (or the last):
+    """ufunc accumulated over the bins of boxes (3, bins, m), from the first bin (or the last):
     bin after bin over whole rows of m, some 8× faster than ufunc.accumulate along a short axis."""
     out = boxes.copy()
-    for j in range(BINS - 2, -1, -1) if backwards else range(1, BINS):
+    bins = boxes.shape[1]
+    for j in range(bins - 2, -1, -1) if backwards else range(1, bins):
         previous = j + 1 if backwards else j - 1
         ufunc(out[:, j], out[:, previous], out=out[:, j])
     return out

@@ -113,19 +113,20 @@ def _footprint(tracer, rays, tri, h=1e-3):
 
 class Spawn(NamedTuple):
     """Rays spawned at some hits of a batch: those hits, the rays' origins, directions and weights,
-    and whether they bounce (a reflection or refraction, not a transparent surface passed unbent)."""
+    and whether they are a bounce (a reflection or refraction, counted against max_depth) rather than
+    a transparent surface passed unbent (counted against MAX_LAYERS)."""
 
     hits: np.ndarray
     origin: np.ndarray
     direction: np.ndarray
     weight: np.ndarray
-    bounces: bool
+    bounce: bool
 
 
 def _spawned(rays: Rays, spawns: list[Spawn]) -> Rays:
     """The rays of `spawns` at hits of `rays`, spawn after spawn, in one batch."""
     index = np.concatenate([s.hits for s in spawns])
-    bounce = np.concatenate([np.full(len(s.hits), s.bounces) for s in spawns])
+    bounce = np.concatenate([np.full(len(s.hits), s.bounce) for s in spawns])
     n = len(index)
     return Rays(
         rays.pixel[index],
@@ -162,21 +163,21 @@ def _at_hits(tracer, rays, t, tri, u, v, rgb, alpha):
 
 def _secondary_rays(tracer, rays, m, a, side, N, front, back):
     """The rays spawned at hits of `rays` (materials m, alphas a, on `side` with normals N, points
-    just in front of and behind the surface): passing a transparent surface unbent, reflected and
-    refracted (§10.3), each kept while its weight reaches min_weight and, for the bounces, the depth
-    is below max_depth."""
+    just in front of and behind the surface), §10.3: passing a transparent surface unbent while
+    alpha < 1 and fewer than MAX_LAYERS have been passed; reflected and refracted while the depth is
+    below max_depth and the weight reaches min_weight."""
     r, D = tracer.scene.render, rays.direction
     k_r, k_t = tracer.material["reflection"][m], tracer.material["transmission"][m]
+    may_bounce, least = rays.depth < r.max_depth, max(r.min_weight, 1e-12)
     T, total = np.zeros_like(D), np.zeros(len(D), bool)
-    bends = np.flatnonzero(k_t.max(1) > 0)  # only there can a ray refract
+    bends = np.flatnonzero(may_bounce & (k_t.max(1) > 0))  # elsewhere neither T nor total is read
     ior = tracer.material["ior"][m[bends]]
     T[bends], total[bends] = refract(D[bends], N[bends], np.where(side[bends] > 0, 1.0 / ior, ior))
     w_r = rays.weight * a * (k_r + np.where(total[:, None], k_t, 0.0))
     w_t = rays.weight * a * np.where(total[:, None], 0.0, k_t)
-    bounce, least = rays.depth < r.max_depth, max(r.min_weight, 1e-12)
     passes = np.flatnonzero((a[:, 0] < 1) & (rays.layers < MAX_LAYERS))
-    reflects = np.flatnonzero(bounce & (w_r.max(1) >= least))
-    refracts = np.flatnonzero(bounce & (w_t.max(1) >= least))
+    reflects = np.flatnonzero(may_bounce & (w_r.max(1) >= least))
+    refracts = np.flatnonzero(may_bounce & (w_t.max(1) >= least))
     return _spawned(
         rays,
         [
