@@ -5,4 +5,4 @@ import numpy as np
 
 def ranges(start: np.ndarray, count: np.ndarray) -> np.ndarray:
     """The positions start[i] .. start[i] + count[i] − 1 of every range, concatenated."""
-    return np.repeat(start, count) + np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
+    return np.arange(count.sum()) + np.repeat(start - (np.cumsum(count) - count), count)  # one repeat, not two

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..ranges import ranges
 from ..raster.camera import frustum, to_clip
 from ..raster.clip import clip_triangles, needs_clipping
 from ..raster.geometry import Soup
@@ -178,7 +179,7 @@ def _hits(view, bvh, origin, direction, t_max):
     farthest = cell + (t_max / view.reach) * 0.5 + 1e-6  # with room for the keys' rounding
     count = end - first
     ray = np.repeat(np.arange(len(origin)), count)
-    at = np.arange(count.sum()) + np.repeat(first - (np.cumsum(count) - count), count)  # each pair in view.tri
+    at = ranges(first, count)  # each pair's place in view.tri
     near = np.take(view.key, at) <= np.take(farthest, ray)
     ray, tri = ray[near], np.take(view.tri, at[near])
     keep = np.zeros(len(ray), bool)
