@@ -74,8 +74,9 @@ def _illuminate(scene, material, terms, P, N, rays=None):
 def _shading_normal(soup, tri, bary, side):
     """The interpolated normal, renormalized (the facet's on flat objects), turned by `side` (±1) when given."""
     N = unit(np.einsum("ni,nik->nk", bary, soup.normals_of(tri)))
-    if soup.facet_centroids is not None:  # some object is flat-shaded
-        N = np.where((soup.shading[tri] == FLAT)[:, None], soup.facet_normals_of(tri), N)
+    if soup.facet_centroids is not None:  # some object is flat-shaded: its samples' facet normals
+        flat = np.flatnonzero(soup.shading[tri] == FLAT)
+        N[flat] = soup.facet_normals_of(tri[flat])
     return N if side is None else N * side[:, None]
 
 
