@@ -32,9 +32,8 @@ class Soup:
     normal_index: np.ndarray  # (T, 3) each corner's normal in normal_table
     facet_table: np.ndarray  # (F, 3) unit world facet normals, as the meshes hold them
     facet_index: np.ndarray  # (T,) each triangle's facet in facet_table
-    winding: (
-        np.ndarray
-    )  # (T,) the sign of the object's transform's determinant: −1 where it mirrors (reversing the winding)
+    # (T,) the sign of the object's transform's determinant: −1 where it mirrors (reversing the winding)
+    winding: np.ndarray
     viewer: Camera | None  # the camera normals are turned to (`side_of`), None: as the meshes hold them
     facet_centroids: np.ndarray | None  # (T, 3), for flat-shaded objects (zeros elsewhere; None if none is)
     material: np.ndarray  # (T,) index into `materials`
