@@ -128,7 +128,8 @@ def corner_min(a: np.ndarray) -> np.ndarray:
 
 
 def corner_max(a: np.ndarray) -> np.ndarray:
-    """The greatest of each triangle's three corners, as `corner_min`."""
+    """The greatest of each triangle's three corners (or each colour's three channels, a (n, 3)), as
+    `corner_min`."""
     return np.maximum(np.maximum(a[:, 0], a[:, 1]), a[:, 2])
 
 

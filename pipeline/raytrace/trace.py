@@ -20,6 +20,7 @@ from ..ops import numpy_ops
 from ..raster.camera import pixel_rays
 from ..raster.composite import halo_light, halo_sources
 from ..raster.geometry import build_soup
+from ..raster.rasterize import corner_max
 from ..raster.render import covering_triangles
 from ..raster.shade import RayHits, shade, surface
 from ..scene import Scene
@@ -139,6 +140,15 @@ def _spawned(rays: Rays, spawns: list[Spawn]) -> Rays:
     )
 
 
+def _deposit(image, pixel, value):
+    """Add each ray's value, (n,) or (n, 3), to its pixel of image, (P,) or (P, 3): summed per pixel
+    by np.bincount, channel by channel (several times faster than np.add.at on rows)."""
+    channels = image.reshape(len(image), -1)  # a view of the same data
+    values = value.reshape(len(value), channels.shape[1])
+    for k in range(channels.shape[1]):
+        channels[:, k] += np.bincount(pixel, values[:, k], len(image))
+
+
 def _at_hits(tracer, rays, t, tri, u, v, rgb, alpha):
     """Shade the hits of `rays` and return the rays they spawn."""
     scene, soup, r = tracer.scene, tracer.soup, tracer.scene.render
@@ -156,8 +166,8 @@ def _at_hits(tracer, rays, t, tri, u, v, rgb, alpha):
     local = shade(scene, soup, tri, bary, dbary, RayHits(-D, P, N, lights))
     m = soup.material[tri]
     a = tracer.material["alpha"][m][:, None]
-    np.add.at(rgb, rays.pixel, rays.weight * a * local)
-    np.add.at(alpha, rays.pixel[rays.camera], rays.weight[rays.camera, 0] * a[rays.camera, 0])
+    _deposit(rgb, rays.pixel, rays.weight * a * local)
+    _deposit(alpha, rays.pixel[rays.camera], rays.weight[rays.camera, 0] * a[rays.camera, 0])
     return _secondary_rays(tracer, rays, m, a, side, N, front, back)
 
 
@@ -170,14 +180,14 @@ def _secondary_rays(tracer, rays, m, a, side, N, front, back):
     k_r, k_t = tracer.material["reflection"][m], tracer.material["transmission"][m]
     may_bounce, least = rays.depth < r.max_depth, max(r.min_weight, 1e-12)
     T, total = np.zeros_like(D), np.zeros(len(D), bool)
-    bends = np.flatnonzero(may_bounce & (k_t.max(1) > 0))  # elsewhere neither T nor total is read
+    bends = np.flatnonzero(may_bounce & (corner_max(k_t) > 0))  # elsewhere neither T nor total is read
     ior = tracer.material["ior"][m[bends]]
     T[bends], total[bends] = refract(D[bends], N[bends], np.where(side[bends] > 0, 1.0 / ior, ior))
     w_r = rays.weight * a * (k_r + np.where(total[:, None], k_t, 0.0))
     w_t = rays.weight * a * np.where(total[:, None], 0.0, k_t)
     passes = np.flatnonzero((a[:, 0] < 1) & (rays.layers < MAX_LAYERS))
-    reflects = np.flatnonzero(may_bounce & (w_r.max(1) >= least))
-    refracts = np.flatnonzero(may_bounce & (w_t.max(1) >= least))
+    reflects = np.flatnonzero(may_bounce & (corner_max(w_r) >= least))
+    refracts = np.flatnonzero(may_bounce & (corner_max(w_t) >= least))
     return _spawned(
         rays,
         [
@@ -235,17 +245,14 @@ def trace_samples(scene: Scene, width: int, height: int) -> tuple[np.ndarray, np
         t, tri, u, v = hits or closest_hits(tracer.bvh, rays.origin, rays.direction, rays.t_min, rays.t_max)
         hits = None
         if halos:
-            np.add.at(
-                rgb,
-                rays.pixel,
-                rays.weight * halo_light(halos, (rays.origin, rays.direction), np.arange(len(t)), 0.0, t),
-            )
+            light = halo_light(halos, (rays.origin, rays.direction), np.arange(len(t)), 0.0, t)
+            _deposit(rgb, rays.pixel, rays.weight * light)
         miss = np.flatnonzero(tri < 0)
         sees_world = ~rays.camera[miss] if r.transparent else np.ones(len(miss), bool)
-        np.add.at(rgb, rays.pixel[miss[sees_world]], rays.weight[miss[sees_world]] * r.background)
+        _deposit(rgb, rays.pixel[miss[sees_world]], rays.weight[miss[sees_world]] * r.background)
         if not r.transparent:
             camera_miss = miss[rays.camera[miss]]
-            np.add.at(alpha, rays.pixel[camera_miss], rays.weight[camera_miss, 0])
+            _deposit(alpha, rays.pixel[camera_miss], rays.weight[camera_miss, 0])
         hit = np.flatnonzero(tri >= 0)
         rays = _at_hits(tracer, rays.take(hit), t[hit], tri[hit], u[hit], v[hit], rgb, alpha)
     return rgb, alpha
