@@ -5,14 +5,15 @@
 Headline: each engine's whole process (start, recipe, mesh, render, EXR + PNG) at the command's
 own settings, the median of --runs runs alternated engine after engine in this one run, and the
 ratios from these medians. Beside it: in-process first and warm frames, each engine in a process
-of its own, and the NumPy process's peak memory. Prints a Markdown table."""
+of its own, medians of --runs processes alternated the same way, and the NumPy process's peak
+memory. Prints a Markdown table."""
 
 import argparse
 import sys
 import tempfile
 
 from scene import raster_cases
-from timing import alternated, frames, header, positive, ratio
+from timing import alternated, alternated_frames, header, positive, ratio
 
 
 def main():
@@ -24,7 +25,7 @@ def main():
     print(header("Rasterizer: a Phong-shaded UV sphere, 1 point light"))
     print(
         f"Whole `ombrage render` processes, median of {args.runs} runs alternated engine by engine; "
-        "first / warm: in-process frames.\n"
+        "first / warm: in-process frames, medians of as many processes.\n"
     )
     head = (
         "| mesh | image | NumPy s | Cycles s | EEVEE s | Cycles / NumPy | EEVEE / NumPy | NumPy first / warm s "
@@ -35,7 +36,7 @@ def main():
     with tempfile.TemporaryDirectory() as folder:
         for size, width, height, recipe in raster_cases(folder):
             whole = alternated(recipe, engines, args.runs)
-            frame = {e: frames(recipe, e) for e in engines}
+            frame = alternated_frames(recipe, engines, args.runs)
             n = whole["numpy"][0]
 
             def cell(e):

@@ -6,9 +6,10 @@ on Figure 8 (640×480, depth 5), Figure 8 with its spheres at 100k triangles, an
 Headline: each engine of the recipe's [compare] list (EEVEE does not trace the course's rays),
 whole processes at the command's own settings, the median of --runs runs alternated engine after
 engine in this one run, and the ratio from these medians. Beside it: in-process first and warm
-frames; the rays traced in the first frame (camera, secondary and shadow rays, each once) per
-second of that frame; the shadow rays the image needs (every soft-shadow sample, traced or
-resolved with its point's whole cone) per second spent on shadows; the NumPy process's peak memory."""
+frames (medians of --runs processes, alternated the same way); the rays traced in the first frame
+(camera, secondary and shadow rays, each once) per second of that frame; the shadow rays the image
+needs (every soft-shadow sample, traced or resolved with its point's whole cone) per second spent
+on shadows; the NumPy process's peak memory."""
 
 import argparse
 import sys
@@ -16,7 +17,7 @@ import tempfile
 import tomllib
 
 from scene import raytrace_cases
-from timing import alternated, frames, header, positive, ratio
+from timing import alternated, alternated_frames, header, positive, ratio
 
 
 def main():
@@ -27,8 +28,8 @@ def main():
     print(header("Ray tracing (course §10)"))
     print(
         f"Whole `ombrage render` processes, median of {args.runs} runs alternated engine by engine; "
-        "first / warm: in-process frames; Mrays/s: rays traced in the first frame per second of it; shadow "
-        "Mrays/s: shadow rays (every sample) per second spent on shadows.\n"
+        "first / warm: in-process frames, medians of as many processes; Mrays/s: rays traced in the first "
+        "frame per second of it; shadow Mrays/s: shadow rays (every sample) per second spent on shadows.\n"
     )
     head = (
         "| scene | size | triangles | NumPy s | Cycles s | Cycles / NumPy | NumPy first / warm s "
@@ -41,7 +42,7 @@ def main():
             data = tomllib.loads(recipe.read_text())
             engines = ["numpy"] if args.no_blender else data.get("compare", {}).get("engines", ["numpy", "cycles"])
             whole = alternated(recipe, engines, args.runs)
-            frame = {e: frames(recipe, e, count_rays=e == "numpy") for e in engines}
+            frame = alternated_frames(recipe, engines, args.runs, count_rays=("numpy",))
             n, r = whole["numpy"][0], frame["numpy"]
             cycles = f"{whole['cycles'][0]:.2f}" if "cycles" in whole else "–"
             cycles_frames = "–"

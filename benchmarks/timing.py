@@ -1,5 +1,6 @@
 """What every benchmark shares: whole `ombrage render` processes timed engine after engine in one
-run (median of the runs), in-process first and warm frames, and the header naming the run."""
+run (median of the runs), in-process first and warm frames (medians of as many processes), and the
+header naming the run."""
 
 import argparse
 import json
@@ -53,6 +54,16 @@ def alternated(recipe, engines, runs):
             times[engine].append(seconds)
             peaks[engine] = max(peaks[engine], peak)
     return {e: (median(times[e]), times[e], peaks[e]) for e in engines}
+
+
+def alternated_frames(recipe, engines, runs, count_rays=()):
+    """{engine: `frames`'s figures, each the median of `runs` processes}: the engines one after the
+    other, `runs` times (one process is as noisy as the machine's minute)."""
+    samples = {e: [] for e in engines}
+    for _ in range(runs):
+        for engine in engines:
+            samples[engine].append(frames(recipe, engine, count_rays=engine in count_rays))
+    return {e: {key: median(s[key] for s in samples[e]) for key in samples[e][0]} for e in engines}
 
 
 def frames(recipe, engine, count_rays=False):
