@@ -42,7 +42,7 @@ def main():
             data = tomllib.loads(recipe.read_text())
             engines = ["numpy"] if args.no_blender else data.get("compare", {}).get("engines", ["numpy", "cycles"])
             whole = alternated(recipe, engines, args.runs)
-            frame = alternated_frames(recipe, engines, args.runs, count_rays=("numpy",))
+            frame = alternated_frames(recipe, engines, args.runs, counted_engines=("numpy",))
             n, r = whole["numpy"][0], frame["numpy"]
             cycles = f"{whole['cycles'][0]:.2f}" if "cycles" in whole else "–"
             cycles_frames = "–"

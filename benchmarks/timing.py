@@ -12,7 +12,7 @@ import tempfile
 import time
 from datetime import date
 from pathlib import Path
-from statistics import median
+from statistics import median, median_low
 
 HERE = Path(__file__).resolve().parent
 OMBRAGE = Path(sys.executable).with_name("ombrage")
@@ -56,14 +56,21 @@ def alternated(recipe, engines, runs):
     return {e: (median(times[e]), times[e], peaks[e]) for e in engines}
 
 
-def alternated_frames(recipe, engines, runs, count_rays=()):
+def alternated_frames(recipe, engines, runs, counted_engines=()):
     """{engine: `frames`'s figures, each the median of `runs` processes}: the engines one after the
-    other, `runs` times (one process is as noisy as the machine's minute)."""
+    other, `runs` times (one process is as noisy as the machine's minute); the rays of
+    `counted_engines` counted."""
     samples = {e: [] for e in engines}
     for _ in range(runs):
         for engine in engines:
-            samples[engine].append(frames(recipe, engine, count_rays=engine in count_rays))
-    return {e: {key: median(s[key] for s in samples[e]) for key in samples[e][0]} for e in engines}
+            samples[engine].append(frames(recipe, engine, count_rays=engine in counted_engines))
+    return {e: _medians(samples[e]) for e in engines}
+
+
+def _medians(samples):
+    """Each figure's median over samples (dicts of the same keys); counts take the lower median, so
+    they stay whole."""
+    return {k: (median_low if isinstance(v, int) else median)([s[k] for s in samples]) for k, v in samples[0].items()}
 
 
 def frames(recipe, engine, count_rays=False):

@@ -128,7 +128,7 @@ def corner_min(a: np.ndarray) -> np.ndarray:
 
 
 def corner_max(a: np.ndarray) -> np.ndarray:
-    """The greatest of each triangle's three corners (or each colour's three channels, a (n, 3)), as
+    """The greatest of each triangle's three corners (or each color's three channels, a (n, 3)), as
     `corner_min`."""
     return np.maximum(np.maximum(a[:, 0], a[:, 1]), a[:, 2])
 

@@ -154,7 +154,7 @@ def _light(prim, notes):
     intensity = (light.GetIntensityAttr().Get() or 1.0) * 2 ** (light.GetExposureAttr().Get() or 0.0)
     color = light.GetColorAttr().Get()
     angle = prim.GetAttribute("inputs:shaping:cone:angle").Get() if kind == "point" else None
-    notes.append(f"light {prim.GetPath()}: I_l = colour × intensity × 2^exposure ({intensity:g}), no attenuation")
+    notes.append(f"light {prim.GetPath()}: I_l = color × intensity × 2^exposure ({intensity:g}), no attenuation")
     return Light(
         name=prim.GetName(),
         type="spot" if angle else kind,
