@@ -7,6 +7,7 @@ import signal
 import socket
 import subprocess
 import sys
+import textwrap
 import time
 
 import numpy as np
@@ -196,6 +197,41 @@ def test_real_scheduler_two_workers_one_killed(tmp_path):
     finally:
         for p in (*workers, scheduler):
             p.kill()
+
+
+CTRL_C_AT_SPAWN = textwrap.dedent("""
+    import os, signal, sys, threading
+    from multiprocessing import util
+
+    spawn = util.spawnv_passfds
+
+    def spawn_then_ctrl_c(path, args, passfds):
+        # Ctrl-C right after the main thread starts a process, before the process's start data is written
+        pid = spawn(path, args, passfds)
+        if threading.current_thread() is threading.main_thread() and any(b"spawn_main" in os.fsencode(a) for a in args):
+            util.spawnv_passfds = spawn
+            print("ctrl-c sent", file=sys.stderr, flush=True)
+            os.kill(os.getpid(), signal.SIGINT)
+        return pid
+
+    if __name__ == "__main__":
+        util.spawnv_passfds = spawn_then_ctrl_c
+        from ombrage.pipeline.cli import main
+        sys.exit(main(sys.argv[1:]))
+""")
+
+
+def test_ctrl_c_as_a_measuring_process_starts_leaves_no_traceback(tmp_path):
+    """The race a CI run met once: Ctrl-C between the start of a process measuring a scene and the
+    writing of its start data left that process's traceback (EOFError) on the terminal."""
+    scenes = [sphere_recipe(tmp_path / f"s{i}.toml") for i in range(2)]
+    script = tmp_path / "ctrl_c_at_spawn.py"
+    script.write_text(CTRL_C_AT_SPAWN)
+    args = ["compare", *scenes, "--engines", "numpy", "--out", tmp_path / "c", "--jobs", "1"]
+    run = subprocess.run([sys.executable, script, *map(str, args)], capture_output=True, text=True, timeout=300)
+    assert "ctrl-c sent" in run.stderr  # the measuring process was started from the main thread
+    assert run.returncode == 130, run.stderr
+    assert "interrupted" in run.stderr and "Traceback" not in run.stderr, run.stderr
 
 
 def test_ctrl_c_keeps_finished_renders_and_writes_the_report(tmp_path):

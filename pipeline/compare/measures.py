@@ -5,7 +5,9 @@ come first), so that the measuring fills the cores the batch leaves idle."""
 import multiprocessing
 import os
 import signal
+import threading
 from concurrent.futures import BrokenExecutor, ProcessPoolExecutor
+from contextlib import contextmanager
 from itertools import combinations
 from pathlib import Path
 
@@ -37,6 +39,24 @@ def _measuring_process():
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the batch's to handle
 
 
+@contextmanager
+def _ctrl_c_after_spawning():
+    """Ctrl-C held while the pool may start a measuring process, then raised: a KeyboardInterrupt
+    between starting the child and writing its start data left the child a traceback (EOFError)."""
+    # only the main thread gets KeyboardInterrupt; a handler Python did not install cannot be put back
+    if threading.current_thread() is not threading.main_thread() or signal.getsignal(signal.SIGINT) is None:
+        yield
+        return
+    caught = []
+    previous = signal.signal(signal.SIGINT, lambda *_: caught.append(True))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if caught:
+        raise KeyboardInterrupt
+
+
 class Measures:
     """Scenes measured as their renders come in (`add`), read back by `of`. `expected` is each
     scene's engines in the report's order, `datas` its recipe data."""
@@ -61,7 +81,8 @@ class Measures:
         if all(e in renders for e in expected):
             entry = {"scene": job.name, "engines": {e: renders[e] for e in expected}}
             try:
-                self._futures[job.name] = self._pool.submit(pairs, entry, self._datas[job.name], self._images)
+                with _ctrl_c_after_spawning():
+                    self._futures[job.name] = self._pool.submit(pairs, entry, self._datas[job.name], self._images)
             except BrokenExecutor:  # a measuring process died: `of` measures the scene here
                 pass
 
