@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 from statistics import median
 
-from timing import OMBRAGE, header, positive
+from timing import OMBRAGE, alternate, header, positive
 
 
 def gallery(jobs):
@@ -45,10 +45,7 @@ def main():
     args = p.parse_args()
     print(header("The course gallery"))
     settings = {"every core (make demo)": os.cpu_count() or 1, "one worker": 1}
-    results = {name: [] for name in settings}
-    for _ in range(args.runs):
-        for name, jobs in settings.items():
-            results[name].append(gallery(jobs))
+    results = alternate(settings, args.runs, lambda name: gallery(settings[name]))
     walls = {name: [wall for wall, _ in runs] for name, runs in results.items()}
     fastest = min(median(w) for w in walls.values())
     print("\n| `ombrage gallery` | workers | whole process s (median) | every run s | median / fastest median |")

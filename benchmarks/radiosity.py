@@ -18,7 +18,7 @@ import time
 from datetime import date
 from pathlib import Path
 
-from timing import positive
+from timing import alternate, positive
 
 ROOT = Path(__file__).resolve().parents[1]
 CORNELL = ROOT / "scenes" / "cornell-box.toml"
@@ -120,10 +120,7 @@ def main():
     names = [n for n in CASES if not (args.no_large and n in LARGE)]
     if args.cases:
         names = [n for n in names if any(word in n for word in args.cases.split(","))]
-    runs = {n: [] for n in names}
-    for _ in range(args.runs):  # alternated: the machine's load falls on every case alike
-        for name in names:
-            runs[name].append(_run(name))
+    runs = alternate(names, args.runs, _run)
     print(
         f"Radiosity, {date.today()}, {platform.processor() or platform.machine()}, Python "
         f"{platform.python_version()}, medians of {args.runs} runs\n"

@@ -45,25 +45,28 @@ def whole_process(recipe, engine):
     return seconds, usage.ru_maxrss / 1024
 
 
+def alternate(cases, runs, measure):
+    """{case: [measure(case) of each run]}: the cases one after the other, `runs` times (the machine's
+    load falls on every case alike)."""
+    samples = {c: [] for c in cases}
+    for _ in range(runs):
+        for case in cases:
+            samples[case].append(measure(case))
+    return samples
+
+
 def alternated(recipe, engines, runs):
     """{engine: (median seconds, all seconds, peak MB)}: the engines one after the other, `runs` times."""
-    times, peaks = {e: [] for e in engines}, {e: 0.0 for e in engines}
-    for _ in range(runs):
-        for engine in engines:
-            seconds, peak = whole_process(recipe, engine)
-            times[engine].append(seconds)
-            peaks[engine] = max(peaks[engine], peak)
-    return {e: (median(times[e]), times[e], peaks[e]) for e in engines}
+    samples = alternate(engines, runs, lambda engine: whole_process(recipe, engine))
+    times = {e: [seconds for seconds, _ in samples[e]] for e in engines}
+    return {e: (median(times[e]), times[e], max(peak for _, peak in samples[e])) for e in engines}
 
 
 def alternated_frames(recipe, engines, runs, counted_engines=()):
     """{engine: `frames`'s figures, each the median of `runs` processes}: the engines one after the
     other, `runs` times (one process is as noisy as the machine's minute); the rays of
     `counted_engines` counted."""
-    samples = {e: [] for e in engines}
-    for _ in range(runs):
-        for engine in engines:
-            samples[engine].append(frames(recipe, engine, count_rays=engine in counted_engines))
+    samples = alternate(engines, runs, lambda engine: frames(recipe, engine, count_rays=engine in counted_engines))
     return {e: _medians(samples[e]) for e in engines}
 
 
